@@ -1,0 +1,45 @@
+"""Elementary functions that work on floats, numpy arrays and CasADi symbols alike.
+
+Physics is written once (STYLE.md, "Physics written once for numbers and symbols"): a function
+of a Vehicle evaluates to numbers when its fields hold numbers and to CasADi expressions when
+some of them are ``SX``/``MX`` symbols.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+_SYM = (ca.SX, ca.MX, ca.DM)
+
+
+def is_symbolic(*xs) -> bool:
+    """True if any argument is a CasADi matrix (SX, MX or DM)."""
+    return any(isinstance(x, _SYM) for x in xs)
+
+
+def _pick(np_f, ca_f):
+    def f(*xs):
+        return ca_f(*xs) if is_symbolic(*xs) else np_f(*xs)
+    f.__name__ = np_f.__name__
+    return f
+
+
+sin = _pick(np.sin, ca.sin)
+cos = _pick(np.cos, ca.cos)
+tan = _pick(np.tan, ca.tan)
+atan = _pick(np.arctan, ca.atan)
+asin = _pick(np.arcsin, ca.asin)
+atan2 = _pick(np.arctan2, ca.atan2)
+exp = _pick(np.exp, ca.exp)
+sqrt = _pick(np.sqrt, ca.sqrt)
+fmax = _pick(np.maximum, ca.fmax)
+fabs = _pick(np.abs, ca.fabs)
+
+
+def total(items):
+    """Sum of a sequence that may mix floats and CasADi expressions (0.0 when empty)."""
+    out = 0.0
+    for item in items:
+        out = out + item
+    return out
