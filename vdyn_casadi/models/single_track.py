@@ -1,0 +1,265 @@
+"""Single-track (monotrack, bicycle) handling model of a rigid vehicle with any number of axles.
+
+Model (Sects. 25.5-25.12), written once as nonlinear CasADi expressions; every linear result
+(derivatives of stability, A and B of Eq. 25.109, gains, modes) comes from it by AD.
+
+States
+    ``beta`` sideslip angle of the CG [rad] and ``r`` yaw rate [rad/s] (Eq. 25.91), or with
+    ``states="v"`` the lateral velocity ``v`` [m/s] and ``r`` (Eq. 25.90); with ``path=True``
+    also the yaw angle ``psi`` [rad] and the CG position ``X``, ``Y`` [m] (Eqs. 25.178-25.180).
+Inputs
+    ``delta`` steer angle [rad] (delta_i = K'_i delta, Eq. 25.101), ``F_ye`` external side force
+    at the CG [N], ``M_ze`` external yaw moment [N m], ``M_zc`` control yaw moment of slip
+    steering [N m] (Eq. 25.129), ``slope`` transversal road slope [rad] (F_y += m g sin slope,
+    toward +y), and ``delta_sigma`` differential longitudinal slip [-] (Eqs. 25.130-25.133)
+    when the tyre has a ``slip_stiffness``.
+Parameters
+    ``V`` forward speed [m/s] (constant: the driving force holds it, Eq. 25.89) and every numeric
+    vehicle field by its path (``body.mass``, ``axles[0].x``, ``tyre.cornering_A``, ...).
+Outputs
+    ``beta``, ``r``, ``a_y`` lateral acceleration F_y/m [m/s^2], ``curvature`` of the CG path
+    (r + beta_dot)/V [1/m], ``F_y`` and ``M_z`` resultants [N, N m], and per axle i
+    ``alpha_i`` [rad], ``F_y_i`` [N], ``M_z_i`` [N m], ``F_z_i`` [N], ``F_x_i`` [N].
+
+Forces (Eqs. 25.94, 25.97, 25.98)
+    alpha_i = atan((v + r x_i)/u) - delta_i (Eq. 25.94, y_i = 0; ``sideslip="linear"`` uses
+    Eq. 25.95), F_y,i from :func:`vdyn_casadi.tyres.lateral_force` at the axle load of
+    :func:`vdyn_casadi.loads.axle_loads`, M_z,i from the aligning law, aerodynamic side force
+    and yaw moment q S (C_y),beta beta and q S l (C_Mz),beta beta at the CG (vehicles.md Sect.
+    1), driving forces on the driven axles reducing their lateral force by Eq. 25.136. The
+    F_x sin(delta_i) terms are an option (``fx_delta``), off by default as in the book.
+
+Signs (the book's): x forward, y left, yaw counter-clockwise; alpha = beta + x r / V - delta;
+F_y = -C alpha; M_z = +(M_z),alpha alpha.
+
+Derivative sets (vehicles.md Sect. 2): ``simplified`` (linear tyres, cornering only, loads
+frozen at 100 km/h, no aero), ``complete`` (loads at the current speed, magic-formula tyres
+whose slope is the stiffness law, aligning torques, aero) and ``complete-drive`` (complete plus
+the driving force at constant speed and its Eq. 25.136 reduction with mu_p = ``tyre.mu_p``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import casadi as ca
+
+from .. import _math as m
+from ..loads import axle_loads, driving_force
+from ..tyres import aligning_moment, elliptic_reduction, lateral_force
+from ..vehicle import Vehicle
+from .model import Model, make_model
+
+DERIVATIVE_SETS = ("simplified", "complete", "complete-drive")
+FROZEN_SPEED = 100.0 / 3.6  # m/s: the book's "simplified" stiffnesses are those at 100 km/h
+
+
+@dataclass(frozen=True)
+class SingleTrackOptions:
+    """What the single-track model includes. ``SingleTrackOptions.from_set(name)`` for a set.
+
+    Attributes
+    ----------
+    tyre : "magic" or "linear"
+        Lateral force law (both have slope C_i at alpha = 0).
+    aligning : bool
+        Include the aligning torques M_z,i.
+    aero : bool
+        Include the aerodynamic side force and yaw moment.
+    loads_speed : float or None
+        None: axle loads at the current speed V; a number [m/s]: loads (and so stiffnesses)
+        frozen at that speed (the simplified set uses 100 km/h).
+    drive : bool
+        Driving force at constant speed on the driven axles with the Eq. 25.136 reduction.
+    fx_delta : bool
+        Keep the F_x sin(delta_i) terms (the F_x parts of Y_delta and N_delta, Eqs. 25.103,
+        25.107).
+    sideslip : "exact" or "linear"
+        Eq. 25.94 or Eq. 25.95 for the slip angles.
+    states : "beta" or "v"
+        Lateral state: sideslip angle (Eq. 25.91) or lateral velocity (Eq. 25.90).
+    path : bool
+        Add psi, X, Y to the states (Eqs. 25.178-25.180).
+    steer_law : callable or None
+        ``steer_law(V, delta, vehicle) -> [delta_1, delta_2, ...]`` replacing delta_i = K'_i delta
+        (speed-scheduled or delta-dependent 4WS, Sect. 25.16). CasADi expressions.
+    roll_steer : sequence of float or None
+        Roll-steer coefficients (delta_i),phi [-] per axle; with ``roll_gradient`` [rad s^2/m]
+        the roll angle is phi = roll_gradient * V r and delta_i += (delta_i),phi phi.
+    """
+
+    tyre: str = "magic"
+    aligning: bool = True
+    aero: bool = True
+    loads_speed: float | None = None
+    drive: bool = False
+    fx_delta: bool = False
+    sideslip: str = "exact"
+    states: str = "beta"
+    path: bool = False
+    steer_law: Callable | None = None
+    roll_steer: Sequence[float] | None = None
+    roll_gradient: float = 0.0
+    name: str = "custom"
+
+    def __post_init__(self) -> None:
+        if self.tyre not in ("magic", "linear"):
+            raise ValueError(f"tyre = {self.tyre!r}: expected 'magic' or 'linear'")
+        if self.sideslip not in ("exact", "linear"):
+            raise ValueError(f"sideslip = {self.sideslip!r}: expected 'exact' or 'linear'")
+        if self.states not in ("beta", "v"):
+            raise ValueError(f"states = {self.states!r}: expected 'beta' or 'v'")
+        if self.loads_speed is not None and not self.loads_speed > 0:
+            raise ValueError(f"loads_speed = {self.loads_speed!r} m/s must be > 0 or None")
+
+    @classmethod
+    def from_set(cls, derivatives: str = "complete", **changes) -> "SingleTrackOptions":
+        """Options of a derivative set: ``simplified``, ``complete`` or ``complete-drive``."""
+        if derivatives == "simplified":
+            base = cls(tyre="linear", aligning=False, aero=False, loads_speed=FROZEN_SPEED,
+                       name="simplified")
+        elif derivatives == "complete":
+            base = cls(name="complete")
+        elif derivatives == "complete-drive":
+            base = cls(drive=True, name="complete-drive")
+        else:
+            raise ValueError(f"derivatives = {derivatives!r}: expected one of "
+                             f"{', '.join(DERIVATIVE_SETS)}")
+        return dataclasses.replace(base, **changes) if changes else base
+
+
+def _options(derivatives, options) -> SingleTrackOptions:
+    if options is not None:
+        return options
+    return SingleTrackOptions.from_set(derivatives)
+
+
+def model(vehicle: Vehicle, derivatives: str = "complete",
+          options: SingleTrackOptions | None = None) -> Model:
+    """The nonlinear single-track model of a vehicle (its tractor alone for a train).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The car; for a train the tractor alone is modelled (trailers removed).
+    derivatives : str
+        Derivative set (see the module docstring) when ``options`` is not given.
+    options : SingleTrackOptions, optional
+        Full control over what the model includes.
+
+    Returns
+    -------
+    Model
+        ``f(x, u, p) -> (xdot, y)``; parameters ``V`` and every vehicle path.
+    """
+    opts = _options(derivatives, options)
+    car = vehicle.tractor() if vehicle.is_train else vehicle
+    # static loads stay numbers: statics derives them (groups use them only as fractions)
+    paths = [k for k in car.params() if not k.endswith(".static_load")]
+    sp = car.symbolic(paths)
+    veh = sp.vehicle
+    V = ca.SX.sym("V")
+    p = ca.vertcat(V, sp.symbols)
+    p_names = ("V",) + tuple(paths)
+    p0 = [0.0] + list(sp.values)
+
+    lateral = "beta" if opts.states == "beta" else "v"
+    x_names = [lateral, "r"] + (["psi", "X", "Y"] if opts.path else [])
+    x = ca.SX.sym("x", len(x_names))
+    has_sigma = car.tyre.slip_stiffness is not None
+    u_names = ["delta", "F_ye", "M_ze", "M_zc", "slope"] + (["delta_sigma"] if has_sigma else [])
+    u = ca.SX.sym("u", len(u_names))
+    delta, f_ye, m_ze, m_zc, slope = (u[i] for i in range(5))
+
+    mass, j_z = veh.body.mass, veh.body.yaw_inertia
+    r = x[1]
+    if opts.states == "beta":
+        beta = x[0]
+        u_fwd, v_lat = V * ca.cos(beta), V * ca.sin(beta)
+    else:
+        v_lat, u_fwd = x[0], V
+        beta = ca.atan2(v_lat, u_fwd)
+
+    # axle loads and driving force (numbers of the vehicle as CasADi symbols)
+    load_v = V if opts.loads_speed is None else opts.loads_speed
+    loads = axle_loads(veh, load_v).tractor
+    if opts.drive:
+        fx = driving_force(veh, V, axle_loads(veh, V)).axles
+    else:
+        fx = (0.0,) * len(veh.axles)
+
+    # steer angles of the axles
+    if opts.steer_law is not None:
+        deltas = list(opts.steer_law(V, delta, veh))
+        if len(deltas) != len(veh.axles):
+            raise ValueError(f"steer_law returned {len(deltas)} angles for {len(veh.axles)} "
+                             f"axles")
+    else:
+        deltas = [ax.steer_gain * delta for ax in veh.axles]
+    if opts.roll_steer is not None:
+        if len(opts.roll_steer) != len(veh.axles):
+            raise ValueError(f"roll_steer has {len(opts.roll_steer)} entries for "
+                             f"{len(veh.axles)} axles")
+        phi = opts.roll_gradient * V * r
+        deltas = [d + k * phi for d, k in zip(deltas, opts.roll_steer)]
+
+    linear_tyre = opts.tyre == "linear"
+    fy_body = 0.0
+    mz_body = 0.0
+    alphas, fys, mzs = [], [], []
+    for i, ax in enumerate(veh.axles):
+        if opts.sideslip == "exact":
+            alpha = ca.atan2(v_lat + r * ax.x, u_fwd) - deltas[i]
+        else:
+            alpha = beta + ax.x * r / V - deltas[i]
+        red = elliptic_reduction(fx[i], loads[i], veh.tyre.mu_p) if (opts.drive and
+                                                                    car.axles[i].driven) else 1.0
+        fy = lateral_force(veh.tyre, alpha, loads[i], car.axles[i].wheels, linear=linear_tyre,
+                           reduction=red)
+        mz = (aligning_moment(veh.tyre, alpha, loads[i], car.axles[i].wheels, linear=linear_tyre)
+              if opts.aligning else 0.0)
+        side = fy * ca.cos(deltas[i]) + (fx[i] * ca.sin(deltas[i]) if opts.fx_delta else 0.0)
+        fy_body = fy_body + side
+        mz_body = mz_body + side * ax.x + mz
+        alphas.append(alpha)
+        fys.append(fy)
+        mzs.append(mz)
+
+    if opts.aero:
+        q = 0.5 * veh.meta.rho * V ** 2
+        fy_body = fy_body + q * veh.aero.S_Cy_beta * beta
+        mz_body = mz_body + q * veh.aero.S_CMz_beta * veh.aero.CMz_reference_length * beta
+    fy_body = fy_body + f_ye + mass * veh.meta.g * ca.sin(slope)
+    mz_body = mz_body + m_ze + m_zc
+    if has_sigma:
+        # Eqs. 25.130-25.133: each side of axle i carries wheels/2 tyres of slip stiffness C_sigma
+        n_sigma = m.total(0.5 * a.wheels * veh.tyre.slip_stiffness * a.track for a in veh.axles)
+        mz_body = mz_body + n_sigma * u[5]
+
+    if opts.states == "beta":
+        lat_dot = fy_body / (mass * V * ca.cos(beta)) - r   # m V cos(beta) (beta' + r) = F_y
+    else:
+        lat_dot = fy_body / mass - r * V                    # m (v' + r V) = F_y, Eq. 25.90
+    r_dot = mz_body / j_z
+    xdot = [lat_dot, r_dot]
+    if opts.path:
+        psi = x[2]
+        course = psi + beta
+        speed = V if opts.states == "beta" else ca.sqrt(u_fwd ** 2 + v_lat ** 2)
+        xdot += [r, speed * ca.cos(course), speed * ca.sin(course)]
+    beta_dot = lat_dot if opts.states == "beta" else (u_fwd * lat_dot) / (u_fwd ** 2 + v_lat ** 2)
+    y_names = ["beta", "r", "a_y", "curvature", "F_y", "M_z"]
+    ys = [beta, r, fy_body / mass, (r + beta_dot) / V, fy_body, mz_body]
+    for i in range(len(veh.axles)):
+        n = i + 1
+        y_names += [f"alpha_{n}", f"F_y_{n}", f"M_z_{n}", f"F_z_{n}", f"F_x_{n}", f"delta_{n}"]
+        ys += [alphas[i], fys[i], mzs[i], loads[i], fx[i], deltas[i]]
+    desc = (f"single-track model of {car.name} ({opts.name}: tyre {opts.tyre}, aligning "
+            f"{opts.aligning}, aero {opts.aero}, loads at "
+            f"{'V' if opts.loads_speed is None else f'{opts.loads_speed * 3.6:g} km/h'}, "
+            f"drive {opts.drive}, F_x delta terms {opts.fx_delta}, sideslip {opts.sideslip})")
+    return make_model("single_track", x, u, p, xdot, ys, x_names=x_names, u_names=u_names,
+                      p_names=p_names, y_names=y_names, p0=p0, description=desc,
+                      info={"options": opts, "vehicle": car})
