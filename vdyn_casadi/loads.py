@@ -80,9 +80,12 @@ def _group_fractions(axles: tuple[Axle, ...], prefix: str, first: int, vname: st
     missing = [f"{prefix}[{first + i}].static_load" for i, a in enumerate(group)
                if a.static_load is None]
     if missing:
-        raise VehicleKeyError(f"{vname}: statics cannot share the load of the axle group "
-                              f"{prefix}[{first}:] ({len(group)} axles): give "
-                              f"{', '.join(missing)} [N] (its split is used as fractions)")
+        last = first + len(group) - 1
+        raise VehicleKeyError(f"{vname}: statics cannot share the load among the "
+                              f"{len(group)} axles {prefix}[{first}]..{prefix}[{last}] "
+                              f"(statically indeterminate group): give "
+                              f"{', '.join(missing)} [N] (the file's split is kept as fractions "
+                              f"of the group's total)")
     tot = m.total(a.static_load for a in group)
     return tuple(a.static_load / tot for a in group)
 
@@ -118,10 +121,13 @@ def static_axle_loads(vehicle: Vehicle) -> AxleLoads:
 def check_file_loads(vehicle: Vehicle, tolerance: float = STATIC_LOAD_TOLERANCE) -> None:
     """Raise if a file's ``static_load`` disagrees with statics by more than ``tolerance``.
 
-    Checked for every axle of a unit on two supports and for the total of an axle group.
+    Checked for every axle of a unit on two supports and for the total of an axle group, from
+    the last unit forward (the order of the statics: a trailer's data also move the loads of
+    the units ahead of it, so the first mismatch reported is the one at its origin).
     """
     computed = static_axle_loads(vehicle)
-    for (mass, axles, x_fh, _, prefix), fz in zip(_units(vehicle), computed.units):
+    pairs_units = list(zip(_units(vehicle), computed.units))
+    for (mass, axles, x_fh, _, prefix), fz in reversed(pairs_units):
         given = [a.static_load for a in axles]
         if any(m.is_symbolic(v) for v in given) or any(m.is_symbolic(f) for f in fz):
             continue  # symbolic parameters: nothing to compare
@@ -134,7 +140,7 @@ def check_file_loads(vehicle: Vehicle, tolerance: float = STATIC_LOAD_TOLERANCE)
             grp = given[first:]
             if any(v is None for v in grp):
                 continue
-            pairs = [(f"sum of {prefix}[{first}:].static_load", sum(grp),
+            pairs = [(f"sum of {prefix}[{first}..{len(axles) - 1}].static_load", sum(grp),
                       float(sum(fz[first:])))]
             if first == 1 and given[0] is not None:
                 pairs.append((f"{prefix}[0].static_load", given[0], float(fz[0])))

@@ -26,6 +26,7 @@ Validation names the field path, its unit and the bad value; ``VehicleError`` is
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import re
 import sys
@@ -72,8 +73,12 @@ class VehicleTypeError(TypeError):
 
 
 def _f(unit: str, doc: str, *, check: str | None = None, required: bool = True, default=None,
-       kind: str = "float", angle: bool = False):
-    """Field with unit, meaning and check ("pos" > 0, "nonneg" >= 0, "frac" in [0, 1])."""
+       kind: str = "float", angle: float | None = None):
+    """Field with unit, meaning and check ("pos" > 0, "nonneg" >= 0, "sign" = +-1).
+
+    ``angle`` is the largest plausible magnitude of an angle field [rad]; a larger value is
+    rejected as "plainly degrees" (e.g. a kingpin inclination of 11 where 0.192 rad is meant).
+    """
     meta = {"unit": unit, "doc": doc, "check": check, "required": required, "kind": kind,
             "angle": angle}
     if required:
@@ -125,7 +130,7 @@ class Axle:
     static_load: float | None = _f("N", "static axle load F_z (checked against statics)",
                                    check="pos", required=False)
     toe_in: float | None = _f("rad", "toe-in alpha_c of each wheel (Eq. 25.138)",
-                              required=False, angle=True)
+                              required=False, angle=0.1)
     roll_stiffness: float | None = _f("N m/rad", "roll stiffness of the axle's suspension",
                                       check="nonneg", required=False)
     roll_centre_height: float | None = _f("m", "roll-centre height of the axle",
@@ -173,12 +178,13 @@ class SteeringSystem:
 
     inertia: float = _f("kg m^2", "moment of inertia J_s about the kingpin", check="pos")
     damping: float = _f("N m s/rad", "damping c_s about the kingpin", check="nonneg")
-    kingpin_inclination: float = _f("rad", "kingpin inclination lambda", angle=True)
-    caster_angle: float = _f("rad", "caster angle nu", angle=True)
+    kingpin_inclination: float = _f("rad", "kingpin inclination lambda", angle=0.6)
+    caster_angle: float = _f("rad", "caster angle nu", angle=0.6)
     lateral_offset: float = _f("m", "lateral offset at the ground d")
     ratio: float = _f("-", "steering ratio tau_s", check="pos")
     r_s: float = _f("m", "length in the caster term of Eq. 25.155 (effective)", check="pos")
-    caster_term_sign: float = _f("-", "sign of the caster term of Eq. 25.155 (-1: as printed)")
+    caster_term_sign: float = _f("-", "sign of the caster term of Eq. 25.155 (-1: as printed)",
+                                 check="sign")
 
 
 @dataclass(frozen=True)
@@ -249,6 +255,25 @@ class Vehicle:
             obj = _step(obj, tok, path, where)
         return obj
 
+    def require(self, path: str, feature: str) -> Any:
+        """The value at ``path``, or a clear error if the file does not give it.
+
+        Optional data (toe-in, tyre relaxation, slip stiffness, roll data, CG height, the
+        steering system) have no default: a feature that needs them calls this and is
+        unavailable without them, e.g. ``v.require("tyre.relaxation_B", "tyre lag (Eq. 25.148)")``.
+        """
+        try:
+            val = self.value(path)
+        except VehicleKeyError as e:
+            raise VehicleKeyError(f"{self.name}: {feature} is unavailable: it needs {path}, "
+                                  f"which this vehicle does not have ({e})") from None
+        if val is None:
+            unit = _unit_of(self, path)
+            raise VehicleKeyError(f"{self.name}: {feature} is unavailable: it needs {path}"
+                                  f"{f' [{unit}]' if unit else ''}, which the vehicle file "
+                                  f"does not give (optional key, no default)")
+        return val
+
     def params(self) -> dict[str, float]:
         """All numeric (float) fields by path, in file order."""
         out: dict[str, float] = {}
@@ -264,6 +289,7 @@ class Vehicle:
         v: Any = self
         for path, val in values.items():
             toks = list(_walk(path))
+            _check_static_load_path(self, toks, path)
             v = _replace_path(v, toks, _coerce_set(v, toks, path, val), path)
         # the recursive replace bypassed top-level validation only for nested dataclasses
         _validate_vehicle(v)
@@ -283,7 +309,14 @@ class Vehicle:
         syms = []
         for path in paths:
             cur = self.value(path)
-            if isinstance(cur, bool) or not isinstance(cur, (int, float)):
+            if cur is None:
+                raise VehicleKeyError(f"{self.name}: {path} is not given in this vehicle, so it "
+                                      f"cannot be a parameter (give it in the file or with "
+                                      f"with_values first)")
+            if isinstance(cur, int) and not isinstance(cur, bool):
+                raise VehicleTypeError(f"{self.name}: {path} = {cur!r} is a whole-number count, "
+                                       f"not a continuous parameter")
+            if not isinstance(cur, float):
                 raise VehicleTypeError(
                     f"{self.name}: {path} = {cur!r} is not a number and cannot be a parameter")
             values.append(float(cur))
@@ -299,8 +332,13 @@ class Vehicle:
 
         lines = [f"{self.name}: {self.description or ''}".rstrip()]
         m = self.meta
-        note = " (default: no [meta] in the file)" if m.defaults_used else ""
-        lines.append(f"  g = {m.g} m/s^2, rho = {m.rho} kg/m^3{note}")
+        if set(m.defaults_used) >= {"g", "rho"}:
+            note = " (defaults: the file has no [meta] g, rho)"
+        elif m.defaults_used:
+            note = f" (default {', '.join(m.defaults_used)}: not in the file's [meta])"
+        else:
+            note = ""
+        lines.append(f"  g = {m.g:g} m/s^2, rho = {m.rho:g} kg/m^3{note}")
         lines.append(f"  body: m = {self.body.mass:g} kg, J_z = {self.body.yaw_inertia:g} kg m^2"
                      f", wheelbase l = {self.wheelbase:.4g} m")
         loads = static_axle_loads(self)
@@ -317,7 +355,8 @@ class Vehicle:
         for k, tr in enumerate(self.trailers):
             lines.append(f"  trailers[{k}] {tr.name or ''}: m = {tr.mass:g} kg, "
                          f"J = {tr.yaw_inertia:g} kg m^2, a_R = {tr.front_hitch_x:g} m, "
-                         f"{len(tr.axles)} axle(s), Gamma = {tr.hitch_damping:g} N m s/rad")
+                         f"{len(tr.axles)} axle(s), Gamma = {tr.hitch_damping:g} N m s/rad, "
+                         f"static hitch load {loads.hitch[k]:.1f} N")
             for i, ax in enumerate(tr.axles):
                 lines.append(f"    axles[{i}] {ax.name or ''}: x = {ax.x:+.4g} m, "
                              f"F_z static = {loads.units[k + 1][i]:.1f} N")
@@ -337,33 +376,46 @@ class SymbolicParameters:
 # --------------------------------------------------------------------------------------------
 # path handling
 
-_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]|(\.)")
+_NAME = r"[A-Za-z_][A-Za-z0-9_]*"
+_PATH = re.compile(rf"{_NAME}(\[\d+\])*(\.{_NAME}(\[\d+\])*)*")
+_TOKEN = re.compile(rf"({_NAME})|\[(\d+)\]|\.")
 
 
 def _walk(path: str):
-    """Yield (token, prefix) pairs of a path such as ``trailers[0].axles[1].x``."""
+    """Yield (token, prefix) pairs of a path such as ``trailers[0].axles[1].x``.
+
+    A path is ``name``, ``name[i]`` ... joined by dots; anything else (``body..mass``,
+    ``.x``, ``axles[0]x``, ``axles[-1]``) is refused.
+    """
     if not isinstance(path, str) or not path:
         raise VehicleKeyError(f"parameter path {path!r} is empty or not a string")
-    pos = 0
+    if _PATH.fullmatch(path) is None:
+        raise VehicleKeyError(f"cannot parse parameter path {path!r}: expected names and "
+                              f"[index] joined by dots, e.g. trailers[0].axles[1].x")
     prefix = ""
-    expect_name = True
-    while pos < len(path):
-        m = _TOKEN.match(path, pos)
-        if m is None:
-            raise VehicleKeyError(f"cannot parse parameter path {path!r} at {path[pos:]!r}")
-        name, idx, dot = m.groups()
-        if dot:
-            expect_name = True
-        elif name is not None:
-            if not expect_name:
-                raise VehicleKeyError(f"cannot parse parameter path {path!r}")
+    for m in _TOKEN.finditer(path):
+        name, idx = m.groups()
+        if name is not None:
             yield name, prefix
             prefix = f"{prefix}.{name}" if prefix else name
-            expect_name = False
-        else:
+        elif idx is not None:
             yield int(idx), prefix
             prefix = f"{prefix}[{idx}]"
-        pos = m.end()
+
+
+def _unit_of(vehicle: Any, path: str) -> str:
+    """Unit of the field a path ends in ("" if unknown)."""
+    toks = list(_walk(path))
+    obj: Any = vehicle
+    for tok, where in toks[:-1]:
+        obj = _step(obj, tok, path, where)
+    last = toks[-1][0]
+    if isinstance(last, int) or not dataclasses.is_dataclass(obj):
+        return ""
+    for f in fields(obj):
+        if f.name == last:
+            return f.metadata.get("unit", "")
+    return ""
 
 
 def _step(obj: Any, tok, path: str, where: str):
@@ -381,6 +433,31 @@ def _step(obj: Any, tok, path: str, where: str):
         raise VehicleKeyError(f"parameter path {path!r}: no field {tok!r} in "
                               f"{where or 'the vehicle'} (known: {', '.join(known)})")
     return getattr(obj, tok)
+
+
+def _check_static_load_path(vehicle: Vehicle, toks: list, path: str) -> None:
+    """Refuse to set a ``static_load`` that statics overrides (it would be silently ignored).
+
+    Only the loads of an axle group that statics cannot resolve are used, as fractions
+    (``loads.py``): the rear group of a tractor with three or more axles, and every axle of
+    a trailer with two or more axles.
+    """
+    names = [t for t, _ in toks]
+    if not names or names[-1] != "static_load":
+        return
+    if names[:1] == ["axles"] and len(names) == 3:
+        n, used = len(vehicle.axles), names[1] >= 1 and len(vehicle.axles) >= 3
+    elif names[:1] == ["trailers"] and len(names) == 5 and names[2] == "axles" \
+            and isinstance(names[1], int) and names[1] < len(vehicle.trailers):
+        n = len(vehicle.trailers[names[1]].axles)
+        used = n >= 2
+    else:
+        return
+    if not used:
+        raise VehicleError(f"{vehicle.name}: {path} cannot be set: statics determines that "
+                           f"load from the masses and positions ({n} axle(s) on the unit); "
+                           f"change those instead (static_load is an input only for axle "
+                           f"groups statics cannot resolve)")
 
 
 def _replace_path(obj: Any, toks: list, val: Any, path: str):
@@ -421,26 +498,30 @@ def _coerce_set(vehicle, toks, path, val):
         cur = _step(cur, tok, path, where)
     if _is_symbolic(val):
         return val
+    unit = _unit_of(vehicle, path)
+    what = f"{vehicle.name}: {path}{f' [{unit}]' if unit else ''}"
     if isinstance(cur, bool):
         if isinstance(val, str) and val.lower() in ("true", "false"):
             return val.lower() == "true"
         if not isinstance(val, bool):
-            raise VehicleTypeError(f"{path} expects true/false, got {val!r}")
+            raise VehicleTypeError(f"{what} expects true/false, got {val!r}")
         return val
     if isinstance(cur, int) and not isinstance(cur, bool):
         try:
             fv = float(val)
         except (TypeError, ValueError):
-            raise VehicleTypeError(f"{path} expects a whole number, got {val!r}") from None
-        if fv != int(fv):
-            raise VehicleTypeError(f"{path} expects a whole number, got {val!r}")
+            raise VehicleTypeError(f"{what} expects a whole number, got {val!r}") from None
+        if not math.isfinite(fv) or fv != int(fv):
+            raise VehicleTypeError(f"{what} expects a whole number, got {val!r}")
         return int(fv)
     if isinstance(cur, (float, type(None))) or _is_symbolic(cur):
+        if isinstance(val, bool):
+            raise VehicleTypeError(f"{what} expects a number, got {val!r}")
         try:
             return float(val)
         except (TypeError, ValueError):
-            raise VehicleTypeError(f"{path} expects a number, got {val!r}") from None
-    raise VehicleTypeError(f"{path} is not a numeric field (holds {cur!r})")
+            raise VehicleTypeError(f"{what} expects a number, got {val!r}") from None
+    raise VehicleTypeError(f"{what} is not a numeric field (holds {cur!r})")
 
 
 def _collect(obj, prefix: str, out: dict) -> None:
@@ -509,18 +590,23 @@ def _check_number(v, path, meta, vname) -> None:
         return
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise VehicleTypeError(f"{vname}: {path} [{meta['unit']}] must be a number, got {v!r}")
-    unit = meta["unit"]
+    # dimensionless values are written bare ("wheels = 0", not "wheels = 0 -")
+    unit = "" if meta["unit"] in ("", "-") else " " + meta["unit"]
     if not math.isfinite(v):
-        raise VehicleError(f"{vname}: {path} = {v} {unit} is not a finite number")
+        raise VehicleError(f"{vname}: {path} = {v}{unit} is not a finite number")
     check = meta.get("check")
     if check == "pos" and not v > 0:
-        raise VehicleError(f"{vname}: {path} = {v:g} {unit} must be > 0 ({meta['doc']})")
+        raise VehicleError(f"{vname}: {path} = {v:g}{unit} must be > 0 ({meta['doc']})")
     if check == "nonneg" and v < 0:
-        raise VehicleError(f"{vname}: {path} = {v:g} {unit} must be >= 0 ({meta['doc']})")
-    if meta.get("angle") and abs(v) > math.pi / 2:
-        raise VehicleError(f"{vname}: {path} = {v:g} rad is larger than 90 degrees: angles are "
-                           f"in radians (did you give degrees? {v:g} deg = "
-                           f"{math.radians(v):.6g} rad)")
+        raise VehicleError(f"{vname}: {path} = {v:g}{unit} must be >= 0 ({meta['doc']})")
+    if check == "sign" and v not in (-1.0, 1.0):
+        raise VehicleError(f"{vname}: {path} = {v:g}{unit} must be +1 or -1 ({meta['doc']})")
+    limit = meta.get("angle")
+    if limit is not None and abs(v) > limit:
+        raise VehicleError(f"{vname}: {path} = {v:g} rad ({math.degrees(v):.4g} deg) is not a "
+                           f"plausible {meta['doc']} (|{path}| <= {limit:g} rad = "
+                           f"{math.degrees(limit):.3g} deg): angles are in radians -- did you "
+                           f"give degrees? {v:g} deg = {math.radians(v):.6g} rad")
 
 
 def _check_axles(axles, prefix: str, vname: str, aero: Aero, aero_prefix: str,
@@ -580,6 +666,16 @@ def _validate_vehicle(v: Vehicle) -> None:
 _VEHICLE_KEYS = {"description", "name", "body", "axles", "tyre", "aero", "steering", "trailers"}
 
 
+def _did_you_mean(key: str, known, prefix: str) -> str:
+    close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
+    if not close:
+        lowered = [k for k in known if k.lower() == key.lower()]
+        close = lowered[:1]
+    if not close:
+        return ""
+    return f" (did you mean {prefix + '.' if prefix else ''}{close[0]}?)"
+
+
 def _dc_keys(cls) -> dict[str, Any]:
     return {f.name: f for f in fields(cls) if not f.metadata.get("internal")}
 
@@ -591,8 +687,10 @@ def _build(cls, table: Any, prefix: str, vname: str, **extra):
     kwargs = dict(extra)
     for key, val in table.items():
         if key not in known or key in extra:
-            raise VehicleKeyError(f"{vname}: unknown key {prefix}.{key} (known keys of "
-                                  f"{prefix}: {', '.join(k for k in known if k not in extra)})")
+            allowed = [k for k in known if k not in extra]
+            hint = _did_you_mean(key, allowed, prefix)
+            raise VehicleKeyError(f"{vname}: unknown key {prefix}.{key}{hint} (known keys of "
+                                  f"{prefix}: {', '.join(allowed)})")
         f = known[key]
         kind = f.metadata.get("kind")
         if kind == "list":
@@ -631,7 +729,8 @@ def vehicle_from_dict(name: str, table: dict, meta: Meta) -> Vehicle:
         raise VehicleTypeError(f"{name}: a vehicle must be a table, got {table!r}")
     for key in table:
         if key not in _VEHICLE_KEYS:
-            raise VehicleKeyError(f"{name}: unknown key {key!r} (known: "
+            hint = _did_you_mean(key, _VEHICLE_KEYS, "")
+            raise VehicleKeyError(f"{name}: unknown key {key}{hint} (known: "
                                   f"{', '.join(sorted(_VEHICLE_KEYS))})")
     body = _build(Body, _require(table, "body", "", name, "mass and inertia"), "body", name)
     axles = _build_axles(_require(table, "axles", "", name, "[[axles]]"), "axles", name)
@@ -735,7 +834,9 @@ def load_vehicle(spec: str | Path, overrides: Mapping[str, Any] | None = None) -
     if spec in names:
         vehicle = builtin_vehicles()[spec]
     else:
-        file, _, name = spec.partition(":") if not Path(spec).exists() else (spec, "", "")
+        file, _, name = spec.rpartition(":") if not Path(spec).exists() else (spec, "", "")
+        if not file:  # no colon: rpartition puts everything in the last part
+            file, name = name, ""
         if not Path(file).exists():
             raise VehicleError(f"no built-in vehicle and no file named {spec!r} (built-in: "
                                f"{', '.join(names)})")
