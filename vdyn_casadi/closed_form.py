@@ -40,8 +40,9 @@ equilibrium that is never reached. Those functions raise ``ValueError`` unless
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
-from typing import Any, Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -50,21 +51,54 @@ from . import _math as m_
 from .vehicle import DEFAULT_G, Vehicle
 
 __all__ = [
-    "Derivatives", "derivatives", "derivatives_simplified", "AeroDerivatives",
-    "aero_derivatives", "vehicle_derivatives",
-    "StateMatrices", "state_matrices",
-    "PQU", "pqu", "pqu_two_axle_simplified", "MassSpringDamper", "mass_spring_damper", "poles",
-    "understeer_gradient", "stability_factor", "characteristic_speed", "critical_speed",
-    "zero_sideslip_speed", "sideslip_gain_limit", "SteerCharacteristics",
-    "steer_characteristics", "understeer_gradient_from_gain",
-    "Gains", "steady_state_gains", "gains_two_axle_simplified", "gains_4ws_simplified",
-    "Kinematic4WS", "kinematic_4ws",
-    "neutral_steer_point", "neutral_steer_point_cornering", "static_margin", "steer_behaviour",
-    "ExternalGains", "external_gains", "crosswind_angle", "CrosswindResponse",
-    "crosswind_response", "slip_yaw_derivative", "slip_steering_gain",
+    "PQU",
+    "AeroDerivatives",
+    "CrosswindResponse",
+    "Derivatives",
+    "ExternalGains",
+    "Gains",
+    "Kinematic4WS",
+    "MassSpringDamper",
+    "StateMatrices",
+    "SteerCharacteristics",
+    "TransferFunctions",
+    "ZeroSpeeds",
+    "Zeros",
+    "aero_derivatives",
+    "characteristic_speed",
+    "critical_speed",
+    "crosswind_angle",
+    "crosswind_response",
+    "derivatives",
+    "derivatives_simplified",
+    "external_gains",
+    "gains_4ws_simplified",
+    "gains_two_axle_simplified",
+    "kinematic_4ws",
+    "mass_spring_damper",
+    "neutral_steer_point",
+    "neutral_steer_point_cornering",
+    "poles",
+    "pqu",
+    "pqu_two_axle_simplified",
+    "sideslip_gain_limit",
+    "slip_steering_gain",
     "slip_steering_gain_two_axle_simplified",
-    "ZeroSpeeds", "zero_speeds", "Zeros", "zeros_two_axle_simplified",
-    "TransferFunctions", "transfer_functions", "transfer_functions_two_axle_simplified",
+    "slip_yaw_derivative",
+    "stability_factor",
+    "state_matrices",
+    "static_margin",
+    "steady_state_gains",
+    "steer_behaviour",
+    "steer_characteristics",
+    "transfer_functions",
+    "transfer_functions_two_axle_simplified",
+    "understeer_gradient",
+    "understeer_gradient_from_gain",
+    "vehicle_derivatives",
+    "zero_sideslip_speed",
+    "zero_speeds",
+    "zeros_two_axle_simplified",
 ]
 
 
@@ -111,8 +145,10 @@ def _numeric(v) -> np.ndarray | None:
 
 
 def _fmt(a: np.ndarray) -> str:
-    return f"{float(a):.6g}" if a.ndim == 0 or a.size == 1 else np.array2string(
-        a, precision=6, threshold=6)
+    a = np.asarray(a, dtype=float)
+    if a.size == 1:
+        return f"{float(a.reshape(-1)[0]):.6g}"
+    return np.array2string(a, precision=6, threshold=6)
 
 
 def _check_positive(v, name: str, unit: str, why: str) -> None:
