@@ -19,7 +19,8 @@ by exact Jacobians, at many speeds in one mapped CasADi call; the book's closed 
 
 Sign conventions: K_us > 0 understeer; x_N < 0 understeer (neutral-steer point behind the CG).
 Above the critical speed of an oversteer vehicle there is no stable steady state: the gains are
-NaN there and ``stable`` is False -- never a silent negative gain.
+NaN there and ``stable`` is False -- never a silent negative gain. Likewise where a driving
+force reaches the friction limit mu_p F_z (``traction_limited``).
 """
 
 from __future__ import annotations
@@ -81,6 +82,8 @@ class Gains:
     sideslip : beta/delta [-]
     yaw_rate : r/delta [1/s]
     stable : bool, all eigenvalues in the left half-plane
+    traction_limited : bool, a longitudinal force reaches mu_p F_z on some axle (Eq. 25.136):
+        no cornering stiffness left, gains NaN
     """
 
     speed: np.ndarray
@@ -89,6 +92,7 @@ class Gains:
     sideslip: np.ndarray
     yaw_rate: np.ndarray
     stable: np.ndarray
+    traction_limited: np.ndarray
 
     def as_dict(self) -> dict[str, Any]:
         return {k: np.asarray(getattr(self, k)).tolist() for k in self.__dataclass_fields__}
@@ -164,9 +168,17 @@ def steady_function(model: Model) -> ca.Function:
     curv = r / v
     det = ca.det(a)
     tr = ca.trace(a)
-    out = [curv, beta, r, det, tr, ca.jacobian(curv, p)[model.p_names.index("V")]]
+    # friction left on every axle under its longitudinal force: 1 - (F_x/(mu_p F_z))^2 > 0
+    y0 = ca.substitute(y, ca.vertcat(xs, us), ca.vertcat(x0, u0))
+    mu = p[model.p_names.index("tyre.mu_p")]
+    margins = [1 - (y0[model.y_names.index(f"F_x_{i}")] /
+                    (mu * y0[model.y_names.index(f"F_z_{i}")])) ** 2
+               for i in range(1, len(model.info["vehicle"].axles) + 1)]
+    out = [curv, beta, r, det, tr, ca.jacobian(curv, p)[model.p_names.index("V")],
+           ca.mmin(ca.vertcat(*margins))]
     fn = ca.Function("steady_gains", [p], out, ["p"],
-                     ["curvature", "sideslip", "yaw_rate", "detA", "traceA", "dcurv_dV"])
+                     ["curvature", "sideslip", "yaw_rate", "detA", "traceA", "dcurv_dV",
+                      "grip_margin"])
     cache["steady"] = fn
     return fn
 
@@ -176,7 +188,7 @@ def _eval_steady(model: Model, speeds: np.ndarray, p=None) -> dict[str, np.ndarr
     pm = np.repeat(base[:, None], speeds.size, axis=1)
     pm[model.p_names.index("V"), :] = speeds
     res = steady_function(model).map(speeds.size)(pm)
-    names = ("curvature", "sideslip", "yaw_rate", "detA", "traceA", "dcurv_dV")
+    names = ("curvature", "sideslip", "yaw_rate", "detA", "traceA", "dcurv_dV", "grip_margin")
     return {k: np.array(r).ravel() for k, r in zip(names, res)}
 
 
@@ -208,10 +220,11 @@ def gains(vehicle: Vehicle | Model, speeds, derivatives: str = "complete", optio
     s = _eval_steady(model, v, p)
     # 2 states: stable <=> det(A) > 0 and trace(A) < 0 (Routh-Hurwitz)
     stable = (s["detA"] > 0) & (s["traceA"] < 0)
-    nan = np.where(stable, 1.0, np.nan)
+    grip = s["grip_margin"] > 0
+    nan = np.where(stable & grip, 1.0, np.nan)
     curv = s["curvature"] * nan
     return Gains(speed=v, curvature=curv, lat_acc=curv * v ** 2, sideslip=s["sideslip"] * nan,
-                 yaw_rate=s["yaw_rate"] * nan, stable=stable)
+                 yaw_rate=s["yaw_rate"] * nan, stable=stable, traction_limited=~grip)
 
 
 def understeer(vehicle: Vehicle | Model, speeds, derivatives: str = "complete", options=None,
@@ -300,7 +313,10 @@ def characteristic_speed(vehicle: Vehicle | Model, derivatives: str = "complete"
     model = _model(vehicle, derivatives, options)
     half = 0.5 / kinematic_wheelbase(model, p)
     grid = np.arange(1.0, v_max * 3.6 + 1.0, 1.0) * KMH
-    vals = _eval_steady(model, grid, p)["curvature"] - half
+    s = _eval_steady(model, grid, p)
+    stable = (s["detA"] > 0) & (s["traceA"] < 0)
+    # past a critical speed the gain goes through infinity to negative values: not a V_char
+    vals = np.where(stable, s["curvature"] - half, np.nan)
     return _first_root(lambda vv: _eval_steady(model, np.array([vv]), p)["curvature"][0] - half,
                        grid, vals)
 
@@ -320,6 +336,27 @@ def neutral_steer_speeds(vehicle: Vehicle | Model, derivatives: str = "complete"
 
     return {"absolute": _first_root(lambda vv: kus(vv)[0], grid, kus(grid)),
             "incremental": _first_root(lambda vv: dcurv(vv)[0], grid, dcurv(grid))}
+
+
+@dataclass(frozen=True)
+class StaticMargin:
+    """Neutral-steer point and static margin against speed (Eqs. 25.121-25.122)."""
+
+    speed: np.ndarray
+    x_N: np.ndarray            # m, positive ahead of the CG (x_N < 0: understeer)
+    static_margin: np.ndarray  # x_N / l
+
+    def as_dict(self) -> dict[str, Any]:
+        return {k: np.asarray(getattr(self, k)).tolist() for k in self.__dataclass_fields__}
+
+
+def static_margin(vehicle: Vehicle | Model, speeds, derivatives: str = "complete", options=None,
+                  p=None) -> StaticMargin:
+    """x_N = N_beta/Y_beta and x_N/l against speed, one mapped call (Eqs. 25.121-25.122)."""
+    model = _model(vehicle, derivatives, options)
+    d = derivatives_of_stability(model, speeds, p=p)
+    x_n = d.N_beta / d.Y_beta
+    return StaticMargin(speed=d.speed, x_N=x_n, static_margin=x_n / kinematic_wheelbase(model, p))
 
 
 def neutral_steer_point(vehicle: Vehicle | Model, speed: float, derivatives: str = "complete",

@@ -1,0 +1,90 @@
+"""Example 25.4: directional behaviour of the E.2 car, simplified and complete derivatives.
+
+Neutral-steer point x_N = N_beta/Y_beta and static margin x_N/l at 100 km/h (Eqs. 25.121-
+25.122), and the four gains of Eqs. 25.114-25.117 against speed (Fig. 25.21): complete (full
+lines), simplified with the 100 km/h stiffnesses (dashed), a neutral-steer vehicle (dotted:
+1/(R delta) = 1/l, beta/delta from Eq. 25.61 with K_us = 0). No driving forces.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from _common import emit, parse_args, plot_dir, pyplot
+
+from vdyn_casadi import load_vehicle
+from vdyn_casadi.models import single_track
+from vdyn_casadi.steady import derivatives_of_stability, gains, neutral_steer_point
+
+KMH = 1 / 3.6
+
+
+def gain_figure(plt, speeds, curves, l, title, neutral_sideslip):
+    """Four-panel figure of the gains; ``curves`` = [(label, style, Gains), ...]."""
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    kmh = speeds * 3.6
+    panels = [("curvature", "path curvature gain 1/(R$\\delta$) [1/m]", 1 / l + 0 * speeds),
+              ("lat_acc", "lateral acceleration gain V$^2$/(R$\\delta$) [m/s$^2$/rad]",
+               speeds ** 2 / l),
+              ("sideslip", "sideslip angle gain $\\beta/\\delta$ [-]", neutral_sideslip),
+              ("yaw_rate", "yaw velocity gain r/$\\delta$ [1/s]", speeds / l)]
+    for ax, (field, label, neutral) in zip(axes.ravel(), panels):
+        for name, style, g in curves:
+            ax.plot(kmh, getattr(g, field), style, label=name)
+        ax.plot(kmh, neutral, "k:", label="neutral steer")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0, 1].set_ylim(0, 1.2 * np.nanmax(curves[0][2].lat_acc))
+    axes[1, 1].set_ylim(0, 1.3 * np.nanmax(curves[0][2].yaw_rate))
+    for ax in axes[1]:
+        ax.set_xlabel("speed V [km/h]")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def neutral_sideslip_gain(car, speeds):
+    """beta/delta of a neutral-steer vehicle, Eq. 25.61 with K_us = 0 (C_2 at 100 km/h)."""
+    model = single_track.model(car, "simplified")
+    lin = model.linearise(p={"V": 100 * KMH})
+    c2 = -lin.C[model.index("F_y_2", "y"), model.index("beta")]
+    a, b, l, m = car.a, car.b, car.wheelbase, car.body.mass
+    return b / l * (1 - m * a * speeds ** 2 / (b * l * c2))
+
+
+def main(argv=None) -> None:
+    args = parse_args(__doc__.splitlines()[0], argv)
+    car = load_vehicle("e2_small_car")
+    models = {s: single_track.model(car, s) for s in ("simplified", "complete")}
+    out = {}
+    for s, model in models.items():
+        ns = neutral_steer_point(model, 100 * KMH)
+        out[f"x_n_{s}_m"] = ns.x_N
+        out[f"static_margin_{s}"] = ns.static_margin
+    speeds = np.array([50.0, 100.0, 150.0]) * KMH
+    g = {s: gains(model, speeds) for s, model in models.items()}
+    for k, kmh in enumerate((50, 100, 150)):
+        out[f"curv_gain_simplified_{kmh}kmh"] = float(g["simplified"].curvature[k])
+        out[f"curv_gain_complete_{kmh}kmh"] = float(g["complete"].curvature[k])
+        out[f"beta_gain_complete_{kmh}kmh"] = float(g["complete"].sideslip[k])
+    d = derivatives_of_stability(models["complete"], [100 * KMH])
+    out["n_beta_complete"] = float(d.N_beta[0])
+    out["behaviour"] = "understeer" if d.N_beta[0] > 0 else "oversteer"
+    emit(out, args)
+
+    folder = plot_dir(args)
+    if folder is None:
+        return
+    plt = pyplot()
+    v = np.arange(2.0, 200.1, 1.0) * KMH
+    curves = [("complete", "k-", gains(models["complete"], v)),
+              ("simplified (C at 100 km/h)", "k--", gains(models["simplified"], v))]
+    fig = gain_figure(plt, v, curves, car.wheelbase,
+                      "Example 25.4 (Fig. 25.21): steady-state gains of the E.2 car",
+                      neutral_sideslip_gain(car, v))
+    fig.savefig(folder / "fig25_21_gains.png", dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
