@@ -898,8 +898,9 @@ def kinematic_4ws(l, R, K2, K1=1.0) -> Kinematic4WS:
     l : wheelbase [m];  R : path radius [m] (R >> l);  K2, K1 : steering gains [-]
     """
     _check_positive(l, "l", "m", "wheelbase")
+    # K'_1 = K'_2 (parallel steering, Remark 25.17): no curvature, off-tracking +-inf
     return Kinematic4WS(curvature=(K1 - K2) / l,
-                        off_tracking=l ** 2 * (K1 + K2) / (2.0 * R * (K1 - K2)))
+                        off_tracking=_div(l ** 2 * (K1 + K2), 2.0 * R * (K1 - K2)))
 
 
 # --------------------------------------------------------------------------------------------
