@@ -300,3 +300,34 @@ def bad_file(bad_case, vehicle_file) -> Path:
     ed = vehicle_file(bad_case.vehicle)
     bad_case.edit(ed)
     return ed.write(f"{bad_case.id}.toml")
+
+
+def vdyn_command(*args) -> list[str]:
+    """``vdyn ARGS`` as users run it, with this interpreter (the venv): ``python -m ...cli``."""
+    import sys
+
+    return [sys.executable, "-m", "vdyn_casadi.cli", *map(str, args)]
+
+
+@pytest.fixture(scope="session")
+def bad_cli_runs(tmp_path_factory) -> dict:
+    """``vdyn vehicles FILE`` on every bad case, launched concurrently (start-up dominates).
+
+    Returns ``{case id: (path, returncode, stdout, stderr)}``.
+    """
+    import subprocess
+
+    d = tmp_path_factory.mktemp("bad_cli")
+    procs = {}
+    for case in BAD_CASES:
+        ed = TomlEdit(reference_text(), d).keep(case.vehicle)
+        case.edit(ed)
+        path = ed.write(f"{case.id}.toml")
+        procs[case.id] = (path, subprocess.Popen(vdyn_command("vehicles", path),
+                                                 stdout=subprocess.PIPE,
+                                                 stderr=subprocess.PIPE, text=True))
+    out = {}
+    for cid, (path, p) in procs.items():
+        so, se = p.communicate(timeout=120)
+        out[cid] = (path, p.returncode, so, se)
+    return out

@@ -13,8 +13,16 @@ import sys
 from pathlib import Path
 
 from .errors import SolverError
-from .vehicle import (VehicleError, VehicleKeyError, VehicleTypeError, builtin_names,
-                      builtin_vehicles, load_vehicle, parse_set, read_vehicle_file)
+from .vehicle import (
+    VehicleError,
+    VehicleKeyError,
+    VehicleTypeError,
+    builtin_names,
+    builtin_vehicles,
+    load_vehicle,
+    parse_set,
+    read_vehicle_file,
+)
 
 DEFAULT_VEHICLE = "e2_small_car"
 
@@ -26,12 +34,15 @@ def _add_vehicle_args(p: argparse.ArgumentParser, default: str = DEFAULT_VEHICLE
                    help="override a vehicle field by its path, e.g. body.mass=900 (repeatable)")
 
 
-def vehicle_from_args(args) -> "object":
+def vehicle_from_args(args) -> object:
     return load_vehicle(args.vehicle, parse_set(args.set))
 
 
 def _cmd_vehicles(args) -> int:
     if args.file is None:
+        if args.set:
+            raise VehicleError("--set needs a vehicle: vdyn vehicles NAME|FILE[:NAME] --set "
+                               "PATH=VALUE")
         for name, v in builtin_vehicles().items():
             print(f"{name:24s} {v.description or ''}")
         return 0
@@ -94,8 +105,17 @@ def _cmd_example(args) -> int:
     return subprocess.call(cmd)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the documented exit code 1 for usage errors (argparse's own is 2, which
+    here means a solver failure)."""
+
+    def error(self, message: str):
+        self.print_usage(sys.stderr)
+        self.exit(1, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="vdyn", description=__doc__.splitlines()[0] +
+    parser = _Parser(prog="vdyn", description=__doc__.splitlines()[0] +
                                      " Handling of road vehicles on CasADi.")
     sub = parser.add_subparsers(dest="command", required=True)
 
