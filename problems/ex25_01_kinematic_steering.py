@@ -20,8 +20,13 @@ import numpy as np
 from _common import emit, parse_args, plot_dir, pyplot
 
 from vdyn_casadi import load_vehicle
-from vdyn_casadi.kinematic import (kinematic_steering, kinematic_train, trailer_path,
-                                   trailer_radius, tractor_geometry)
+from vdyn_casadi.kinematic import (
+    kinematic_steering,
+    kinematic_train,
+    tractor_geometry,
+    trailer_path,
+    trailer_radius,
+)
 
 VEHICLE = "e10_articulated_truck"
 RADIUS = 10.0            # m, path of the tractor's centre of mass
@@ -83,21 +88,30 @@ def results(computed=None) -> dict:
 
 
 def draw_train(ax, path, train, i, color, label):
-    """Stick drawing of the train at output point i: axis lines, axles as track-wide bars."""
+    """Stick drawing of the train at output point i: axis lines, axles as track-wide bars.
+
+    A steered trailer axle gets short wheel strokes along the steered wheel direction.
+    """
     rear, front = path.tractor_rear[i], path.tractor_front[i]
     hitch, axle = path.hitch[0, i], path.axle[0, i]
-    a = path.alpha[i]
+    a, psi = path.alpha[i], path.heading[0, i]
     ax.plot(*np.array([front, rear, hitch]).T, color=color, lw=2.2, label=label,
             solid_capstyle="round")
     ax.plot(*np.array([hitch, axle]).T, color=color, lw=2.2, solid_capstyle="round")
-    w_tr = path.heading[0, i] - path.trailer_steer[0, i]
-    for p, w, half in ((front, a, 1.0), (rear, a, 0.91), (axle, w_tr, 1.02)):
+    for p, w, half in ((front, a, 1.0), (rear, a, 0.91), (axle, psi, 1.02)):
         n = np.array([-math.sin(w), math.cos(w)])
         ax.plot(*np.array([p - half * n, p + half * n]).T, color=color, lw=3.5)
+    steer = path.trailer_steer[0, i]
+    if steer != 0:
+        w = psi - steer
+        e = 0.45 * np.array([math.cos(w), math.sin(w)])
+        n = 1.02 * np.array([-math.sin(psi), math.cos(psi)])
+        for c in (axle - n, axle + n):
+            ax.plot(*np.array([c - e, c + e]).T, color=color, lw=5.0, solid_capstyle="butt")
     ax.plot(*hitch, "o", color=color, ms=5, mfc="white")
 
 
-def plot_path(path, train, title, out_file):
+def plot_path(path, train, title, out_file, path_label="trailer axle path (Eq. 25.19)"):
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(9.6, 6.8))
     t = np.linspace(0.0, 2.0 * math.pi, 400)
@@ -109,9 +123,10 @@ def plot_path(path, train, title, out_file):
     rr = st.axle_radius[0]
     ax.plot(rr * np.cos(t), rr * np.sin(t), ":", color="C0", lw=1.2,
             label=f"trailer steady circle, R_R = {rr:.3f} m")
-    ax.plot(path.axle[0, :, 0], path.axle[0, :, 1], color="C0", lw=1.8,
-            label="trailer axle path (Eq. 25.19)")
-    c = path.centre[0]
+    ax.plot(path.axle[0, :, 0], path.axle[0, :, 1], color="C0", lw=1.8, label=path_label)
+    # the locus passes through infinity where the path curvature changes sign: break it there
+    far = np.abs(path.axle_path_radius[0]) > 5.0 * st.front_axle_radius
+    c = np.where(far[:, None], np.nan, path.centre[0])
     ax.plot(c[:, 0], c[:, 1], color="C3", lw=1.5, label="locus of the centres O'")
     ax.plot(0.0, 0.0, "+", color="k", ms=10)
     ax.annotate("O", (0.0, 0.0), xytext=(6, 6), textcoords="offset points")
@@ -133,7 +148,7 @@ def plot_path(path, train, title, out_file):
     ax.set_ylim(-lim, lim)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, framealpha=0.9)
     fig.tight_layout()
-    fig.savefig(out_file, dpi=130)
+    fig.savefig(out_file, dpi=130, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -168,7 +183,7 @@ def plot_history(path, title, out_file):
     ax2.legend(fontsize=8)
     ax2.grid(True, lw=0.4, alpha=0.6)
     fig.tight_layout()
-    fig.savefig(out_file, dpi=130)
+    fig.savefig(out_file, dpi=130, bbox_inches="tight")
     plt.close(fig)
 
 
