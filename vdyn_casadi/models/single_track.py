@@ -19,7 +19,9 @@ Parameters
 Outputs
     ``beta``, ``r``, ``a_y`` lateral acceleration F_y/m [m/s^2], ``curvature`` of the CG path
     (r + beta_dot)/V [1/m], ``F_y`` and ``M_z`` resultants [N, N m], and per axle i
-    ``alpha_i`` [rad], ``F_y_i`` [N], ``M_z_i`` [N m], ``F_z_i`` [N], ``F_x_i`` [N].
+    ``alpha_i`` [rad], ``F_y_i`` [N], ``M_z_i`` [N m], ``F_z_i`` [N], ``F_x_i`` [N]; with
+    ``wheel_loads`` also ``F_z_i_right``, ``F_y_i_right``, ``alpha_i_right`` and the same for
+    ``left`` (after all the other outputs).
 
 Forces (Eqs. 25.94, 25.97, 25.98)
     alpha_i = atan((v + r x_i)/u) - delta_i (Eq. 25.94, y_i = 0; ``sideslip="linear"`` uses
@@ -28,6 +30,24 @@ Forces (Eqs. 25.94, 25.97, 25.98)
     and yaw moment q S (C_y),beta beta and q S l (C_Mz),beta beta at the CG (vehicles.md Sect.
     1), driving forces on the driven axles reducing their lateral force by Eq. 25.136. The
     F_x sin(delta_i) terms are an option (``fx_delta``), off by default as in the book.
+
+Wheel-by-wheel axles (option ``wheel_loads``, Sects. 25.11-25.12)
+    Each axle is split into its right and left wheels (``wheels``/2 tyres a side) with loads
+    F_z,i/2 -+ Delta F_z,i (right, left) and Delta F_z,i = k_i a_y, a_y = V r (state-dependent:
+    equal to the lateral acceleration in a steady turn, no algebraic loop). A left turn
+    (a_y > 0) loads the RIGHT wheels. k_i [N s^2/m] comes from
+    :func:`vdyn_casadi.loads.lateral_load_transfer` (needs ``body.cg_height`` and every axle's
+    ``roll_stiffness`` and ``roll_centre_height``) or from ``load_transfer_coefficients``. Each
+    wheel has its own lateral force and aligning moment at its own load, a driven axle's F_x
+    splitting equally left/right with the Eq. 25.136 ellipse at each wheel's load (the
+    assumption of Eq. 25.137). Toe-in alpha_c,i (``axles[i].toe_in`` or the ``toe_in`` option;
+    positive when the wheels converge forward) steers the right wheel by +alpha_c and the left
+    by -alpha_c: alpha_right = alpha_i - alpha_c, alpha_left = alpha_i + alpha_c (Eq. 25.138).
+    The wheel forces are projected on the body with the axle's steer angle delta_i (the
+    toe-in's projection terms are second order) and act on the axle line (y_i = 0). In straight
+    running without toe-in the load shift has no first-order effect (F_y(0, F_z) = 0), so A and
+    B equal those of the plain model; about a turn at lateral acceleration a_y the linearisation
+    shows the Eq. 25.137 stiffness drop and the Eq. 25.140 toe-in force.
 
 Signs (the book's): x forward, y left, yaw counter-clockwise; alpha = beta + x r / V - delta;
 F_y = -C alpha; M_z = +(M_z),alpha alpha.
@@ -47,7 +67,7 @@ from typing import Callable, Sequence
 import casadi as ca
 
 from .. import _math as m
-from ..loads import axle_loads, driving_force
+from ..loads import axle_loads, driving_force, lateral_load_transfer
 from ..tyres import aligning_moment, elliptic_reduction, lateral_force
 from ..vehicle import Vehicle
 from .model import Model, make_model
@@ -88,6 +108,19 @@ class SingleTrackOptions:
     roll_steer : sequence of float or None
         Roll-steer coefficients (delta_i),phi [-] per axle; with ``roll_gradient`` [rad s^2/m]
         the roll angle is phi = roll_gradient * V r and delta_i += (delta_i),phi phi.
+    wheel_loads : bool
+        Split every axle into its right and left wheels with the transversal load shift
+        Delta F_z,i = k_i V r and toe-in (Eqs. 25.137-25.140, module docstring). Off by default.
+    load_transfer_coefficients : sequence of float or None
+        k_i = Delta F_z,i / a_y per axle [N s^2/m] (each wheel carries F_z,i/2 +- k_i a_y, the
+        right wheel gaining in a left turn). None: from
+        :func:`vdyn_casadi.loads.lateral_load_transfer` (roll data of the vehicle; a clear
+        KeyError when they are absent). Only with ``wheel_loads``.
+    toe_in : sequence of float or None
+        Toe-in alpha_c,i of each axle [rad], positive when the wheels converge forward (Eq.
+        25.138), overriding ``axles[i].toe_in``. None: the axle fields, an axle without
+        ``toe_in`` having parallel wheels (0, the assumption of every model without this
+        option). Only with ``wheel_loads``.
     """
 
     tyre: str = "magic"
@@ -102,6 +135,9 @@ class SingleTrackOptions:
     steer_law: Callable | None = None
     roll_steer: Sequence[float] | None = None
     roll_gradient: float = 0.0
+    wheel_loads: bool = False
+    load_transfer_coefficients: Sequence[float] | None = None
+    toe_in: Sequence[float] | None = None
     name: str = "custom"
 
     def __post_init__(self) -> None:
@@ -113,6 +149,10 @@ class SingleTrackOptions:
             raise ValueError(f"states = {self.states!r}: expected 'beta' or 'v'")
         if self.loads_speed is not None and not self.loads_speed > 0:
             raise ValueError(f"loads_speed = {self.loads_speed!r} m/s must be > 0 or None")
+        for key in ("load_transfer_coefficients", "toe_in"):
+            if getattr(self, key) is not None and not self.wheel_loads:
+                raise ValueError(f"{key} = {getattr(self, key)!r} needs wheel_loads=True (the "
+                                 f"axle-as-one-tyre model has no left and right wheels)")
 
     @classmethod
     def from_set(cls, derivatives: str = "complete", **changes) -> "SingleTrackOptions":
@@ -205,8 +245,12 @@ def model(vehicle: Vehicle, derivatives: str = "complete",
         phi = opts.roll_gradient * V * r
         deltas = [d + k * phi for d, k in zip(deltas, opts.roll_steer)]
 
+    if opts.wheel_loads:
+        k_shift, toe = _wheel_data(opts, car, veh)
+        a_y_kin = V * r  # = lateral acceleration in a steady turn (beta' = 0)
     linear_tyre = opts.tyre == "linear"
     fy_body = 0.0
+    wheel_y_names, wheel_ys = [], []
     mz_body = 0.0
     alphas, fys, mzs = [], [], []
     for i, ax in enumerate(veh.axles):
@@ -214,12 +258,19 @@ def model(vehicle: Vehicle, derivatives: str = "complete",
             alpha = ca.atan2(v_lat + r * ax.x, u_fwd) - deltas[i]
         else:
             alpha = beta + ax.x * r / V - deltas[i]
-        red = elliptic_reduction(fx[i], loads[i], veh.tyre.mu_p) if (opts.drive and
-                                                                    car.axles[i].driven) else 1.0
-        fy = lateral_force(veh.tyre, alpha, loads[i], car.axles[i].wheels, linear=linear_tyre,
-                           reduction=red)
-        mz = (aligning_moment(veh.tyre, alpha, loads[i], car.axles[i].wheels, linear=linear_tyre)
-              if opts.aligning else 0.0)
+        reduce = opts.drive and car.axles[i].driven
+        if opts.wheel_loads:
+            fy, mz, extra_names, extra = _wheel_pair(veh, car.axles[i].wheels, i, alpha,
+                                                     loads[i], fx[i], k_shift[i] * a_y_kin,
+                                                     toe[i], reduce, linear_tyre, opts.aligning)
+            wheel_y_names += extra_names
+            wheel_ys += extra
+        else:
+            red = elliptic_reduction(fx[i], loads[i], veh.tyre.mu_p) if reduce else 1.0
+            fy = lateral_force(veh.tyre, alpha, loads[i], car.axles[i].wheels,
+                               linear=linear_tyre, reduction=red)
+            mz = (aligning_moment(veh.tyre, alpha, loads[i], car.axles[i].wheels,
+                                  linear=linear_tyre) if opts.aligning else 0.0)
         side = fy * ca.cos(deltas[i]) + (fx[i] * ca.sin(deltas[i]) if opts.fx_delta else 0.0)
         fy_body = fy_body + side
         mz_body = mz_body + side * ax.x + mz
@@ -256,10 +307,57 @@ def model(vehicle: Vehicle, derivatives: str = "complete",
         n = i + 1
         y_names += [f"alpha_{n}", f"F_y_{n}", f"M_z_{n}", f"F_z_{n}", f"F_x_{n}", f"delta_{n}"]
         ys += [alphas[i], fys[i], mzs[i], loads[i], fx[i], deltas[i]]
+    y_names += wheel_y_names
+    ys += wheel_ys
     desc = (f"single-track model of {car.name} ({opts.name}: tyre {opts.tyre}, aligning "
             f"{opts.aligning}, aero {opts.aero}, loads at "
             f"{'V' if opts.loads_speed is None else f'{opts.loads_speed * 3.6:g} km/h'}, "
-            f"drive {opts.drive}, F_x delta terms {opts.fx_delta}, sideslip {opts.sideslip})")
+            f"drive {opts.drive}, F_x delta terms {opts.fx_delta}, sideslip {opts.sideslip}"
+            f"{', wheel-by-wheel load shift and toe-in' if opts.wheel_loads else ''})")
     return make_model("single_track", x, u, p, xdot, ys, x_names=x_names, u_names=u_names,
                       p_names=p_names, y_names=y_names, p0=p0, description=desc,
                       info={"options": opts, "vehicle": car})
+
+
+def _wheel_data(opts: SingleTrackOptions, car: Vehicle, veh: Vehicle):
+    """Load-transfer coefficients k_i [N s^2/m] and toe-in alpha_c,i [rad] per axle."""
+    n = len(car.axles)
+    if opts.load_transfer_coefficients is not None:
+        k = list(opts.load_transfer_coefficients)
+        if len(k) != n:
+            raise ValueError(f"load_transfer_coefficients has {len(k)} entries for {n} axles")
+    else:
+        k = list(lateral_load_transfer(veh, 1.0))  # KeyError naming the missing roll data
+    if opts.toe_in is not None:
+        toe = list(opts.toe_in)
+        if len(toe) != n:
+            raise ValueError(f"toe_in has {len(toe)} entries for {n} axles")
+    else:
+        toe = [0.0 if a.toe_in is None else a.toe_in for a in veh.axles]
+    return k, toe
+
+
+def _wheel_pair(veh: Vehicle, wheels: int, i: int, alpha, fz_axle, fx_axle, dfz, alpha_c,
+                reduce: bool, linear_tyre: bool, aligning: bool):
+    """Right and left wheels of axle i (Eqs. 25.137-25.138): forces, moments, extra outputs.
+
+    Right wheel: load F_z/2 + Delta F_z, slip alpha - alpha_c; left: F_z/2 - Delta F_z,
+    alpha + alpha_c. ``wheels``/2 tyres a side; F_x/2 a side, reduced by Eq. 25.136 at that
+    side's load when ``reduce``.
+    """
+    tyre = veh.tyre
+    half = 0.5 * wheels
+    fy_sum, mz_sum = 0.0, 0.0
+    names, values = [], []
+    for side, sgn in (("right", 1.0), ("left", -1.0)):
+        fz_side = 0.5 * fz_axle + sgn * dfz
+        a_side = alpha - sgn * alpha_c
+        red = elliptic_reduction(0.5 * fx_axle, fz_side, tyre.mu_p) if reduce else 1.0
+        fy = lateral_force(tyre, a_side, fz_side, half, linear=linear_tyre, reduction=red)
+        mz = aligning_moment(tyre, a_side, fz_side, half, linear=linear_tyre) if aligning else 0.0
+        fy_sum = fy_sum + fy
+        mz_sum = mz_sum + mz
+        n = i + 1
+        names += [f"F_z_{n}_{side}", f"F_y_{n}_{side}", f"alpha_{n}_{side}"]
+        values += [fz_side, fy, a_side]
+    return fy_sum, mz_sum, names, values
