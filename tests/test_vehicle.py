@@ -93,6 +93,21 @@ def test_no_meta_uses_and_shows_defaults(vehicle_file):
     assert "g = 9.81 m/s^2, rho = 1.22 kg/m^3" in s and "default" in s and "no [meta]" in s
 
 
+def test_set_meta_clears_the_default_note(vehicle_file):
+    v = load_vehicle(vehicle_file("e2_small_car", meta=False).write())
+    w = v.with_values({"meta.g": 9.80665})
+    assert w.meta.defaults_used == ("rho",)
+    line = next(ln for ln in w.summary().splitlines() if "rho" in ln)
+    assert "g = 9.80665 m/s^2" in line and "default rho: not given in the file" in line
+    assert w.with_values({"meta.rho": 1.2}).meta.defaults_used == ()
+
+
+def test_builtin_vehicles_returns_a_fresh_dict():
+    a = builtin_vehicles()
+    a.pop("e2_small_car")
+    assert "e2_small_car" in builtin_vehicles() and builtin_names()[0] == "e2_small_car"
+
+
 def test_partial_meta_names_the_default(vehicle_file):
     v = load_vehicle(vehicle_file("e2_small_car").drop("meta", "rho").write())
     assert v.meta.defaults_used == ("rho",) and v.meta.g == 9.81

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import re
 import sys
@@ -291,6 +292,10 @@ class Vehicle:
             toks = list(_walk(path))
             _check_static_load_path(self, toks, path)
             v = _replace_path(v, toks, _coerce_set(v, toks, path, val), path)
+            if toks[0][0] == "meta" and len(toks) == 2 and toks[1][0] in v.meta.defaults_used:
+                # a value given now is no longer the file-less default (summary says so)
+                used = tuple(k for k in v.meta.defaults_used if k != toks[1][0])
+                v = _replace_dc(v, {"meta": dataclasses.replace(v.meta, defaults_used=used)})
         # the recursive replace bypassed top-level validation only for nested dataclasses
         _validate_vehicle(v)
         return v
@@ -335,7 +340,7 @@ class Vehicle:
         if set(m.defaults_used) >= {"g", "rho"}:
             note = " (defaults: the file has no [meta] g, rho)"
         elif m.defaults_used:
-            note = f" (default {', '.join(m.defaults_used)}: not in the file's [meta])"
+            note = f" (default {', '.join(m.defaults_used)}: not given in the file)"
         else:
             note = ""
         lines.append(f"  g = {m.g:g} m/s^2, rho = {m.rho:g} kg/m^3{note}")
@@ -805,18 +810,24 @@ def _parse_text(text: str, source: str) -> dict[str, Vehicle]:
     return out
 
 
+@functools.lru_cache(maxsize=1)
 def _builtin_text() -> str:
     return resources.files("vdyn_casadi.data").joinpath(BUILTIN_FILE).read_text()
 
 
+@functools.lru_cache(maxsize=1)
+def _builtin_parsed() -> tuple[tuple[str, Vehicle], ...]:
+    # parsed and validated once per process; Vehicles are frozen, so sharing them is safe
+    return tuple(_parse_text(_builtin_text(), f"built-in {BUILTIN_FILE}").items())
+
+
 def builtin_vehicles() -> dict[str, Vehicle]:
-    """The six reference vehicles that ship with the package."""
-    return _parse_text(_builtin_text(), f"built-in {BUILTIN_FILE}")
+    """The six reference vehicles that ship with the package (a new dict on each call)."""
+    return dict(_builtin_parsed())
 
 
 def builtin_names() -> list[str]:
-    doc = tomllib.loads(_builtin_text())
-    return [k for k in doc if k != "meta"]
+    return [name for name, _ in _builtin_parsed()]
 
 
 def load_vehicle(spec: str | Path, overrides: Mapping[str, Any] | None = None) -> Vehicle:
