@@ -152,21 +152,31 @@ def plot_path(path, train, title, out_file, path_label="trailer axle path (Eq. 2
     plt.close(fig)
 
 
-def plot_history(path, title, out_file):
+def plot_history(path, title, out_file, curvature=False):
+    """Path radius (or curvature 1/R, continuous through straight running) and angles vs alpha."""
     plt = pyplot()
     a = np.degrees(path.alpha)
     st = path.steady
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
     r = path.axle_path_radius[0]
-    r = np.where(np.abs(r) < 200.0, r, np.nan)
-    ax1.plot(a, r, color="C0", label="trailer axle path radius")
-    ax1.axhline(st.axle_radius[0], ls="--", color="C0", lw=1,
-                label=f"steady radius {st.axle_radius[0]:.3f} m")
-    ax1.axhline(st.rear_axle_radius, ls=":", color="0.4", lw=1,
-                label=f"tractor rear axle {st.rear_axle_radius:.3f} m")
-    lo, hi = np.nanmin(r), np.nanpercentile(r, 97)
-    ax1.set_ylim(min(lo, st.axle_radius[0]) - 1.0, max(hi, st.rear_axle_radius) + 3.0)
-    ax1.set_ylabel("radius [m]")
+    if curvature:
+        ax1.plot(a, 1.0 / r, color="C0", label="trailer axle path curvature 1/R")
+        ax1.axhline(1.0 / st.axle_radius[0], ls="--", color="C0", lw=1,
+                    label=f"steady, 1/({st.axle_radius[0]:.3f} m)")
+        ax1.axhline(1.0 / st.rear_axle_radius, ls=":", color="0.4", lw=1,
+                    label=f"tractor rear axle, 1/({st.rear_axle_radius:.3f} m)")
+        ax1.axhline(0.0, color="k", lw=0.6)
+        ax1.set_ylabel("curvature [1/m]")
+    else:
+        r = np.where(np.abs(r) < 200.0, r, np.nan)
+        ax1.plot(a, r, color="C0", label="trailer axle path radius")
+        ax1.axhline(st.axle_radius[0], ls="--", color="C0", lw=1,
+                    label=f"steady radius {st.axle_radius[0]:.3f} m")
+        ax1.axhline(st.rear_axle_radius, ls=":", color="0.4", lw=1,
+                    label=f"tractor rear axle {st.rear_axle_radius:.3f} m")
+        lo, hi = np.nanmin(r), np.nanpercentile(r, 97)
+        ax1.set_ylim(min(lo, st.axle_radius[0]) - 1.0, max(hi, st.rear_axle_radius) + 3.0)
+        ax1.set_ylabel("radius [m]")
     ax1.legend(fontsize=8)
     ax1.grid(True, lw=0.4, alpha=0.6)
     ax1.set_title(title, fontsize=11)
