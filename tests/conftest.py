@@ -149,7 +149,10 @@ def vehicle_file(tmp_path) -> Callable[..., TomlEdit]:
 
 @pytest.fixture(scope="session")
 def book_values() -> dict:
-    return json.loads((SHARED / "book_values.json").read_text())["values"]
+    path = SHARED / "book_values.json"
+    if not path.exists():
+        pytest.skip(f"{path} not available")
+    return json.loads(path.read_text())["values"]
 
 
 # --------------------------------------------------------------------------------------------
