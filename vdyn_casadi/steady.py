@@ -15,7 +15,11 @@ by exact Jacobians, at many speeds in one mapped CasADi call; the book's closed 
   where an eigenvalue crosses into the right half-plane, Eq. 25.63);
 * neutral-steer point x_N = N_beta/Y_beta and static margin x_N/l (Eqs. 25.121-25.122) with the
   Table 25.1 classification, and the neutral-steer speeds by both definitions (Eq. 25.118);
-* the handling diagram (Fig. 25.13b).
+* the handling diagram (Fig. 25.13b);
+* at a given lateral acceleration: the axle cornering stiffness with transversal load shift
+  (Eq. 25.137), the toe-in force (Eq. 25.140) and the steady-state gains with both
+  (Sects. 25.11-25.12; a_y > 0 a left turn, which loads the right wheels; toe-in > 0
+  converging forward).
 
 Sign conventions: K_us > 0 understeer; x_N < 0 understeer (neutral-steer point behind the CG).
 Above the critical speed of an oversteer vehicle there is no stable steady state: the gains are
@@ -31,6 +35,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from . import tyres
+from .loads import lateral_load_transfer
 from .models import single_track
 from .models.model import Model
 from .vehicle import Vehicle
@@ -390,3 +396,238 @@ def handling_diagram(vehicle: Vehicle | Model, radius: float, speeds,
     return HandlingDiagram(radius=float(radius), speed=g.speed, lat_acc=g.speed ** 2 / radius,
                            delta=delta,
                            delta_kin_minus_delta=kinematic_wheelbase(model, p) / radius - delta)
+
+
+# --------------------------------------------------------------------------------------------
+# transversal load shift and toe-in at a given lateral acceleration (Sects. 25.11-25.12)
+
+
+@dataclass(frozen=True)
+class AxleStiffnessAtLatAcc:
+    """Axle cornering stiffness and toe-in force at a lateral acceleration (Eqs. 25.137-25.140).
+
+    Arrays are (n_speeds, n_axles) unless said otherwise, SI units.
+
+    Attributes
+    ----------
+    speed : (n,) m/s
+    lat_acc : float, a_y [m/s^2], positive in a left turn
+    F_z, F_x : axle normal load and longitudinal force of the model at straight running [N]
+    load_shift : Delta F_z = k_i a_y [N]; the right wheel carries F_z/2 + Delta F_z
+    C_0 : axle cornering stiffness without longitudinal force and load shift [N/rad]
+    dC_dFz : derivative of the axle stiffness law with respect to the axle load [1/rad]
+        (AD of the tyre law; the book's per-wheel dC/dF_z of Eq. 25.137 is twice this)
+    C_plain : stiffness of the plain model (C_0 times the Eq. 25.136 ellipse on driven axles)
+    C : stiffness with load shift, Eq. 25.137 [N/rad]
+    toe_in : (n_axles,) alpha_c [rad], positive converging forward
+    toe_force : cornering force added by toe-in, Eq. 25.140 [N], same sign as a_y
+    traction_limited : the less loaded wheel of a driven axle reaches its friction limit
+    """
+
+    speed: np.ndarray
+    lat_acc: float
+    F_z: np.ndarray
+    F_x: np.ndarray
+    load_shift: np.ndarray
+    C_0: np.ndarray
+    dC_dFz: np.ndarray
+    C_plain: np.ndarray
+    C: np.ndarray
+    toe_in: np.ndarray
+    toe_force: np.ndarray
+    traction_limited: np.ndarray
+
+    def as_dict(self) -> dict[str, Any]:
+        return {k: np.asarray(getattr(self, k)).tolist() for k in self.__dataclass_fields__}
+
+
+def _straight_outputs(model: Model, speeds: np.ndarray) -> np.ndarray:
+    """Model outputs y at straight running (x = 0, u = 0) against speed, (n_speeds, ny)."""
+    pm = np.repeat(model.params()[:, None], speeds.size, axis=1)
+    pm[model.p_names.index("V"), :] = speeds
+    n = speeds.size
+    _, y = model.f.map(n)(np.zeros((model.nx, n)), np.zeros((model.nu, n)), pm)
+    return np.array(y).T
+
+
+def _per_axle(values, n_axles: int, what: str) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(values, dtype=float))
+    if arr.shape != (n_axles,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} = {values!r}: expected {n_axles} finite numbers, one per axle")
+    return arr
+
+
+def _load_transfer_coefficients(car: Vehicle, load_transfer) -> np.ndarray:
+    if load_transfer is None:
+        # KeyError naming body.cg_height / axles[i].roll_* when the vehicle lacks them
+        return np.array([float(k) for k in lateral_load_transfer(car, 1.0)])
+    return _per_axle(load_transfer, len(car.axles), "load_transfer")
+
+
+def _toe_in(car: Vehicle, toe_in) -> np.ndarray:
+    if toe_in is None:
+        return np.array([0.0 if a.toe_in is None else float(a.toe_in) for a in car.axles])
+    return _per_axle(toe_in, len(car.axles), "toe_in")
+
+
+def axle_stiffness_at_lateral_acceleration(vehicle: Vehicle, speeds, lat_acc: float,
+                                           derivatives: str = "complete", options=None,
+                                           load_transfer=None,
+                                           toe_in=None) -> AxleStiffnessAtLatAcc:
+    """Effective axle cornering stiffness (Eq. 25.137) and toe-in force (Eq. 25.140) at a_y.
+
+    Each wheel of axle i carries F_z,i/2 +- Delta F_z,i with Delta F_z,i = k_i a_y (the right
+    wheel gains in a left turn, a_y > 0) and F_x,i/2, F_z and F_x being the model's axle values
+    at speed V (derivative set or ``options``: loads at V or frozen, driving force or none).
+    With dC/dF_z the AD derivative of the axle stiffness law
+    (:func:`vdyn_casadi.tyres.stiffness_functions`), the wheel stiffnesses are
+
+        C_right = (C_0/2 + Delta F_z dC/dF_z) sqrt(1 - [F_x/(mu_p (F_z + 2 Delta F_z))]^2)
+        C_left  = (C_0/2 - Delta F_z dC/dF_z) sqrt(1 - [F_x/(mu_p (F_z - 2 Delta F_z))]^2)
+
+    (the ellipse only on driven axles with a driving force), C = C_right + C_left (Eq. 25.137,
+    :func:`vdyn_casadi.tyres.load_shift_stiffness`). Toe-in alpha_c (right wheel at
+    alpha - alpha_c, left at alpha + alpha_c, Eq. 25.138) adds
+    F_toe = alpha_c (C_right - C_left), which without longitudinal force is Eq. 25.140,
+    2 alpha_c Delta F_z dC/dF_z (the book's alpha_c Delta F_z dC/dF_z with its per-wheel slope).
+    The aligning stiffness is left unchanged (the book treats the cornering force only).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The car (the tractor of a train).
+    speeds : array_like (n,)
+        Forward speeds [m/s], > 0.
+    lat_acc : float
+        Lateral acceleration a_y [m/s^2], positive in a left turn.
+    derivatives, options
+        Derivative set or :class:`~vdyn_casadi.models.single_track.SingleTrackOptions` of the
+        underlying model (its loads, driving force and tyre law).
+    load_transfer : sequence of float, optional
+        k_i = Delta F_z,i / a_y per axle [N s^2/m]. None: from
+        :func:`vdyn_casadi.loads.lateral_load_transfer` (needs ``body.cg_height`` and the axles'
+        ``roll_stiffness`` and ``roll_centre_height``; KeyError naming them when absent).
+    toe_in : sequence of float, optional
+        alpha_c per axle [rad], positive converging forward. None: ``axles[i].toe_in``, 0 where
+        the vehicle does not give it.
+    """
+    if not np.isfinite(lat_acc):
+        raise ValueError(f"lat_acc = {lat_acc!r} m/s^2 must be finite")
+    model = _model(vehicle, derivatives, options)
+    car = model.info["vehicle"]
+    opts = model.info["options"]
+    v = _speeds(speeds)
+    k = _load_transfer_coefficients(car, load_transfer)
+    toe = _toe_in(car, toe_in)
+    y = _straight_outputs(model, v)
+    n_ax = len(car.axles)
+    fz = np.stack([y[:, model.y_names.index(f"F_z_{i + 1}")] for i in range(n_ax)], axis=1)
+    fx = np.stack([y[:, model.y_names.index(f"F_x_{i + 1}")] for i in range(n_ax)], axis=1)
+    dfz = np.broadcast_to(k * lat_acc, fz.shape).copy()
+    lifted = np.abs(2.0 * dfz) >= fz
+    if np.any(lifted):
+        i = int(np.nonzero(lifted.any(axis=0))[0][0])
+        raise ValueError(f"lat_acc = {lat_acc:g} m/s^2: the load shift {abs(dfz[0, i]):.1f} N "
+                         f"of axles[{i}] lifts its inner wheel (F_z/2 = "
+                         f"{float(np.min(fz[:, i])) / 2:.1f} N)")
+    mu = float(car.tyre.mu_p)
+    c0 = np.empty_like(fz)
+    dc = np.empty_like(fz)
+    for i, ax in enumerate(car.axles):
+        fn = tyres.stiffness_functions(car.tyre, ax.wheels, linear=opts.tyre == "linear")
+        res = fn.map(v.size)(fz[:, i][None, :])
+        c0[:, i] = np.array(res[0]).ravel()
+        dc[:, i] = np.array(res[2]).ravel()
+    use_ellipse = np.array([bool(opts.drive and a.driven) for a in car.axles])
+    red = np.where(use_ellipse, tyres.elliptic_reduction(fx, fz, mu), 1.0)
+    red_hi = np.where(use_ellipse, tyres.elliptic_reduction(fx, fz + 2.0 * dfz, mu), 1.0)
+    red_lo = np.where(use_ellipse, tyres.elliptic_reduction(fx, fz - 2.0 * dfz, mu), 1.0)
+    c_right = (0.5 * c0 + dfz * dc) * red_hi
+    c_left = (0.5 * c0 - dfz * dc) * red_lo
+    limited = use_ellipse & (np.abs(fx) >= mu * (fz - 2.0 * np.abs(dfz)))
+    return AxleStiffnessAtLatAcc(speed=v, lat_acc=float(lat_acc), F_z=fz, F_x=fx,
+                                 load_shift=dfz, C_0=c0, dC_dFz=dc, C_plain=c0 * red,
+                                 C=c_right + c_left, toe_in=toe,
+                                 toe_force=toe * (c_right - c_left), traction_limited=limited)
+
+
+def toe_in_force(vehicle: Vehicle, speeds, lat_acc: float, derivatives: str = "complete",
+                 options=None, load_transfer=None, toe_in=None) -> np.ndarray:
+    """Cornering force added by toe-in on each axle at a_y, Eq. 25.140 [N], (n_speeds, n_axles).
+
+    alpha_c (C_right - C_left), = 2 alpha_c Delta F_z dC/dF_z without longitudinal force: zero
+    without load shift (Sect. 25.12), same sign as a_y for toe-in (alpha_c > 0) with the usual
+    dC/dF_z > 0. See :func:`axle_stiffness_at_lateral_acceleration` for the arguments.
+    """
+    return axle_stiffness_at_lateral_acceleration(vehicle, speeds, lat_acc, derivatives, options,
+                                                  load_transfer, toe_in).toe_force
+
+
+def gains_at_lateral_acceleration(vehicle: Vehicle, speeds, lat_acc: float,
+                                  derivatives: str = "complete", options=None,
+                                  load_transfer=None, toe_in=None) -> Gains:
+    """Steady-state gains in a turn at lateral acceleration a_y with load shift and toe-in.
+
+    The derivatives of stability of the model (Eqs. 25.103, 25.107) with each axle stiffness
+    replaced by the Eq. 25.137 value C_i at a_y, and the toe-in forces F_toe,i of Eq. 25.140
+    (:func:`axle_stiffness_at_lateral_acceleration`) acting on the axles: with r = a_y/V the
+    steady turn is
+
+        Y_beta beta + Y_delta delta = m a_y - Y_r r - sum F_toe,i
+        N_beta beta + N_delta delta = -N_r r - sum x_i F_toe,i
+
+    and the gains are the secant ones of that turn: curvature (a_y/V^2)/delta [1/m],
+    a_y/delta, beta/delta, r/delta (Eqs. 25.114-25.117). Toe-in makes the relation affine in
+    delta, so these are gains *at* a_y, not slopes. With no load shift and no toe-in they
+    equal :func:`gains`. At a_y = 0 the load shift vanishes and the (then linear) gains are
+    returned. ``stable`` uses the 2x2 state matrix of the modified derivatives (Routh-Hurwitz);
+    gains are NaN where it is False or where the less loaded driven wheel reaches its friction
+    limit. Signs: a_y > 0 a left turn, toe-in > 0 converging forward; front toe-in raises the
+    curvature gain (oversteer effect, Sect. 25.12). Arguments as
+    :func:`axle_stiffness_at_lateral_acceleration`.
+    """
+    model = _model(vehicle, derivatives, options)
+    if model.x_names[0] != "beta":
+        raise ValueError("gains_at_lateral_acceleration needs a model with the beta state")
+    car = model.info["vehicle"]
+    st = axle_stiffness_at_lateral_acceleration(vehicle, speeds, lat_acc, derivatives, options,
+                                                load_transfer, toe_in)
+    v = st.speed
+    jac = model.linearise_map(v)
+    c_mat, d_mat = jac["C"], jac["D"]
+    ib, ir, idl = model.index("beta"), model.index("r"), model.index("delta", "u")
+    iy, im = model.index("F_y", "y"), model.index("M_z", "y")
+    y_b, y_r, y_d = c_mat[:, iy, ib].copy(), c_mat[:, iy, ir].copy(), d_mat[:, iy, idl].copy()
+    n_b, n_r, n_d = c_mat[:, im, ib].copy(), c_mat[:, im, ir].copy(), d_mat[:, im, idl].copy()
+    f_toe = np.zeros_like(v)
+    m_toe = np.zeros_like(v)
+    d_c = st.C - st.C_plain
+    for i, ax in enumerate(car.axles):
+        ia = model.index(f"alpha_{i + 1}", "y")
+        da_b, da_r, da_d = c_mat[:, ia, ib], c_mat[:, ia, ir], d_mat[:, ia, idl]
+        x_i = float(ax.x)
+        # F_y,i = -C_i alpha_i: a stiffness change dC_i moves every derivative through alpha_i
+        y_b -= d_c[:, i] * da_b
+        y_r -= d_c[:, i] * da_r
+        y_d -= d_c[:, i] * da_d
+        n_b -= x_i * d_c[:, i] * da_b
+        n_r -= x_i * d_c[:, i] * da_r
+        n_d -= x_i * d_c[:, i] * da_d
+        f_toe += st.toe_force[:, i]
+        m_toe += x_i * st.toe_force[:, i]
+    mass, j_z = float(car.body.mass), float(car.body.yaw_inertia)
+    a_y = float(lat_acc) if lat_acc != 0.0 else 1.0  # a_y = 0: linear, any a_y gives the gains
+    r = a_y / v
+    rhs1 = mass * a_y - y_r * r - f_toe
+    rhs2 = -n_r * r - m_toe
+    det = y_b * n_d - y_d * n_b
+    beta = (rhs1 * n_d - y_d * rhs2) / det
+    delta = (y_b * rhs2 - n_b * rhs1) / det
+    a11, a12 = y_b / (mass * v), y_r / (mass * v) - 1.0
+    a21, a22 = n_b / j_z, n_r / j_z
+    stable = (a11 * a22 - a12 * a21 > 0) & (a11 + a22 < 0)
+    limited = st.traction_limited.any(axis=1)
+    nan = np.where(stable & ~limited, 1.0, np.nan)
+    curv = (a_y / v ** 2) / delta * nan
+    return Gains(speed=v, curvature=curv, lat_acc=curv * v ** 2, sideslip=beta / delta * nan,
+                 yaw_rate=r / delta * nan, stable=stable, traction_limited=limited)
