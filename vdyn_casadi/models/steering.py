@@ -190,18 +190,27 @@ def free_controls_matrices(d, k: KingpinDerivatives, m, J_z, V, J_s, c_s, tau_s,
         (Eq. 25.151), or None (no tyre lag: the simplified matrix, with +M_delta/J_s,
         vehicles.md Sect. 4 item 10).
 
+    Misprint corrected: the printed Eq. 25.156 has -Y_delta_dot and -N_delta_dot in the
+    left-hand (mass) matrix, in the column that multiplies delta''; the terms are
+    Y_delta_dot delta' and N_delta_dot delta' (Eq. 25.150), so they go in the right-hand matrix
+    with +sign, column v_delta = delta' (as M_delta_dot does in the printed row 3). Without tyre
+    lag both are zero and the two forms agree.
+
     Returns
     -------
     FreeControlsMatrices
         A = M^-1 K, B_c = M^-1 (0, 0, tau_s, 0)^T, B_e = M^-1 [[1, 0], [0, 1], [0, 0], [0, 0]].
     """
     ld = lag if lag is not None else _ZeroLag()
-    mass = np.array([[m * V - ld.Y_beta_dot, -ld.Y_r_dot, -ld.Y_delta_dot, 0.0],
-                     [-ld.N_beta_dot, J_z - ld.N_r_dot, -ld.N_delta_dot, 0.0],
+    # Y_delta_dot and N_delta_dot multiply delta' = v_delta, a state: they belong to the
+    # right-hand matrix (column of v_delta), as M_delta_dot does in row 3. The printed matrix
+    # puts -Y_delta_dot, -N_delta_dot in the left-hand one, where they would multiply delta''.
+    mass = np.array([[m * V - ld.Y_beta_dot, -ld.Y_r_dot, 0.0, 0.0],
+                     [-ld.N_beta_dot, J_z - ld.N_r_dot, 0.0, 0.0],
                      [-k.M_beta_dot, -k.M_r_dot, J_s, 0.0],
                      [0.0, 0.0, 0.0, 1.0]], dtype=float)
-    stiff = np.array([[d.Y_beta, -m * V + d.Y_r, 0.0, d.Y_delta],
-                      [d.N_beta, d.N_r, 0.0, d.N_delta],
+    stiff = np.array([[d.Y_beta, -m * V + d.Y_r, ld.Y_delta_dot, d.Y_delta],
+                      [d.N_beta, d.N_r, ld.N_delta_dot, d.N_delta],
                       [k.M_beta, k.M_r, k.M_delta_dot - c_s, k.M_delta],
                       [0.0, 0.0, 1.0, 0.0]], dtype=float)
     bc = np.array([[0.0], [0.0], [tau_s], [0.0]])
