@@ -42,7 +42,8 @@ def data(car):
     """m, J_z, a, b and the simplified C1, C2 (tyre law at the 100 km/h loads)."""
     loads = axle_loads(car, FROZEN_SPEED).tractor
     c = [float(cornering_stiffness(car.tyre, loads[i], car.axles[i].wheels)) for i in range(2)]
-    return dict(m=car.body.mass, J_z=car.body.yaw_inertia, a=car.a, b=car.b, C1=c[0], C2=c[1])
+    return {"m": car.body.mass, "J_z": car.body.yaw_inertia, "a": car.a, "b": car.b,
+            "C1": c[0], "C2": c[1]}
 
 
 @pytest.fixture(scope="module")

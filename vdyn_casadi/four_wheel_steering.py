@@ -44,9 +44,8 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
-import casadi as ca
 import numpy as np
 import scipy.linalg
 
@@ -59,9 +58,18 @@ from .models.single_track import SingleTrackOptions
 from .vehicle import Vehicle
 
 __all__ = [
-    "ConstantRearSteer", "SpeedScheduledRearSteer", "SteerDependentRearSteer", "model",
-    "gains", "TransferFunctions", "transfer_functions", "MinimumPhaseRange",
-    "minimum_phase_range", "StepResponse", "step_response", "low_speed",
+    "ConstantRearSteer",
+    "MinimumPhaseRange",
+    "SpeedScheduledRearSteer",
+    "SteerDependentRearSteer",
+    "StepResponse",
+    "TransferFunctions",
+    "gains",
+    "low_speed",
+    "minimum_phase_range",
+    "model",
+    "step_response",
+    "transfer_functions",
 ]
 
 KMH = 1.0 / 3.6
@@ -715,8 +723,8 @@ def step_response(vehicle: Vehicle | Model, speed: float, law=None,
 # low speed (kinematic) steering and off-tracking
 
 
-def _kinematic(a: float, b: float, k1: float, law, axle_gain, delta: float):
-    from .kinematic import four_wheel_steering   # Sect. 25.16 / Eq. 25.181 (corrected)
+def _kinematic(a: float, b: float, k1: float, axle_gain, delta: float):
+    from .kinematic import four_wheel_steering  # Sect. 25.16 / Eq. 25.181 (corrected)
 
     k2 = float(axle_gain(delta))
     # kinematic.four_wheel_steering takes delta_1 = delta, delta_2 = K'_2 delta (K'_1 = 1)
@@ -774,13 +782,13 @@ def low_speed(vehicle: Vehicle, law=None, *, delta: float | None = None,
             return float(law.gain(0.0, d))
 
     if delta is not None:
-        return _kinematic(a, b, k1, law, gain, _finite("delta", delta, "rad"))
+        return _kinematic(a, b, k1, gain, _finite("delta", delta, "rad"))
     R = _finite("radius", radius, "m")
     if not R > 0:
         raise ValueError(f"radius = {R:g} m must be > 0")
 
     def resid(d):
-        return _kinematic(a, b, k1, law, gain, d).radius - R
+        return _kinematic(a, b, k1, gain, d).radius - R
 
     d_hi = 0.45 * math.pi / max(abs(k1), 1e-9)
     d_lo = 1e-9
@@ -788,4 +796,4 @@ def low_speed(vehicle: Vehicle, law=None, *, delta: float | None = None,
         raise ValueError(f"radius = {R:g} m is below the smallest kinematic radius reachable "
                          f"with delta < {math.degrees(d_hi):.0f} deg")
     d = scipy.optimize.brentq(resid, d_lo, d_hi, xtol=1e-14, rtol=1e-12)
-    return _kinematic(a, b, k1, law, gain, d)
+    return _kinematic(a, b, k1, gain, d)
