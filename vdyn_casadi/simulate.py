@@ -38,6 +38,7 @@ with the time reached, the solver's message, and the partial result up to the la
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping, Sequence
 
@@ -507,16 +508,20 @@ def linear_model(lin: LinearModel, name: str = "lti") -> Model:
     """A :class:`Model` of x' = A x + B u, y = C x + D u (deviations from the operating point).
 
     States, inputs and outputs are the deviations from ``lin.x0``, ``lin.u0`` and the
-    operating-point outputs (straight running: x0 = u0 = 0, so x and u are absolute). The speed
-    ``V`` of the linearisation is the model's only parameter (for the path states).
+    operating-point outputs (straight running: x0 = u0 = 0, so x and u are absolute). The
+    parameters of the linearisation (``lin.p``: ``V`` and every vehicle path) are the model's
+    parameters for the input laws and the path states only: A, B, C, D are frozen numbers, so
+    changing a parameter does not change the dynamics.
     """
     nx, nu = len(lin.x_names), len(lin.u_names)
-    x, u, p = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("p", 1)
+    p_names = tuple(lin.p) if lin.p else ("V",)
+    p0 = [float(lin.p[k]) for k in p_names] if lin.p else [float("nan")]
+    x, u, p = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("p", len(p_names))
     xdot = ca.mtimes(ca.DM(lin.A), x) + ca.mtimes(ca.DM(lin.B), u)
     y = ca.mtimes(ca.DM(lin.C), x) + ca.mtimes(ca.DM(lin.D), u)
     v = float(lin.p.get("V", float("nan")))
     return make_model(name, x, u, p, xdot, y, x_names=lin.x_names, u_names=lin.u_names,
-                      p_names=("V",), y_names=lin.y_names, p0=[v],
+                      p_names=p_names, y_names=lin.y_names, p0=p0,
                       description=f"linear time-invariant model ({nx} states) at V = {v:g} m/s")
 
 
@@ -697,8 +702,12 @@ class _Compiled:
         except RuntimeError as err:
             st = fn.stats()
             reached = st.get("tcur", float("nan"))
-            raise _Failure(str(err).strip().splitlines()[-1], float(reached),
-                           str(st.get("return_status", "failed"))) from None
+            text = str(err).strip().splitlines()[-1]
+            code = re.search(r'returned "?([A-Z_]+)"?', text)
+            text = text[text.find(code.group(0)) - len("CVode "):] if code else text
+            raise _Failure(text.strip(), float(reached),
+                           code.group(1) if code else str(st.get("return_status", "failed"))
+                           ) from None
         self._accumulate(fn)
         return np.array(out["xf"]).reshape(len(self.x_names), len(grid))
 
