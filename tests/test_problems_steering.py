@@ -22,7 +22,7 @@ KEYS_MD = Path("/work/shared/reference/example_keys.md")
 def keys_of(example: str) -> list[str]:
     text = KEYS_MD.read_text()
     sec = text.split(f"\n## {example}\n", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"^\| `([a-z0-9_]+)` \|", sec, flags=re.M)
+    return re.findall(r"^\| `([a-z0-9_]+)` \|", sec, flags=re.MULTILINE)
 
 
 def run(script: str, *args: str) -> subprocess.CompletedProcess:

@@ -13,8 +13,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from vdyn_casadi import closed_form, load_vehicle
-from vdyn_casadi.free_controls import (steer_and_release, torque_for_radius, torque_for_slope,
-                                       torque_gains)
+from vdyn_casadi.free_controls import (
+    steer_and_release,
+    torque_for_radius,
+    torque_for_slope,
+    torque_gains,
+)
 from vdyn_casadi.loads import axle_loads, driving_force
 from vdyn_casadi.models import single_track, steering
 from vdyn_casadi.tyres import aligning_stiffness, cornering_stiffness, elliptic_reduction
@@ -256,3 +260,21 @@ def test_errors(car, vehicle_file):
         steer_and_release(car, 20.0, 0.01, 1.0, [0, 2], free="3-state")
     with pytest.raises(ValueError, match="hold"):
         steer_and_release(car, 20.0, 0.01, 0.0, [0, 2])
+
+
+def test_nonlinear_switch_with_simulate_matches_lti(car):
+    """simulate.py: locked single-track model, then a switch to the nonlinear free-controls
+    model at release (delta carried by name, delta_dot = 0). At a small step the nonlinear run
+    must agree with the exact LTI solution (differences of second order in the amplitude)."""
+    sim = pytest.importorskip("vdyn_casadi.simulate")
+    V, steer, hold = 100 * KMH, np.radians(0.05), 1.5
+    st = single_track.model(car, "complete-drive")
+    fc = steering.model(car, "complete-drive")
+    release = sim.Event(time=hold, then=sim.Phase(fc, {"M_s": 0.0}, {"V": V}, name="free"),
+                        name="release")
+    res = sim.simulate(st, 4.0, inputs={"delta": steer}, p={"V": V}, events=[release], dt=0.5)
+    lti = steer_and_release(car, V, steer, hold, res.t, derivatives="complete-drive")
+    scale = np.max(np.abs(lti.r))
+    np.testing.assert_allclose(res["r"], lti.r, atol=2e-3 * scale)
+    np.testing.assert_allclose(res["delta"][res.t > hold], lti.delta[res.t > hold],
+                               atol=2e-3 * steer)

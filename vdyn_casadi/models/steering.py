@@ -385,7 +385,7 @@ def model(vehicle: Vehicle, derivatives: str = "complete", options=None, *,
 
 def _lagged(car, st, p_of, x, x_st, u_st, y_st, xdot_st, m_k, m_s):
     """Equations with the tyre lag of Eq. 25.148, solved for (beta', r', delta'')."""
-    beta, r, v_delta, delta = x[0], x[1], x[2], x[3]
+    beta, v_delta = x[0], x[2]
     V = p_of("V")
     b_lag, b_lag_p = p_of(LAG_PATHS[0]), p_of(LAG_PATHS[1])
     mass, j_z = p_of("body.mass"), p_of("body.yaw_inertia")
@@ -394,17 +394,16 @@ def _lagged(car, st, p_of, x, x_st, u_st, y_st, xdot_st, m_k, m_s):
     d_fy, d_mz, d_k = 0.0, 0.0, 0.0
     lam, nu = p_of("steering.kingpin_inclination"), p_of("steering.caster_angle")
     for i in range(len(car.axles)):
-        n = i + 1
-        name = lambda s: st.y_names.index(f"{s}_{n}")  # noqa: E731
-        alpha, fy, mz = y_st[name("alpha")], y_st[name("F_y")], y_st[name("M_z")]
-        # local stiffnesses of the model's own tyre law (AD): dF/dalpha = (dF/dbeta)/(dalpha/dbeta)
+        alpha, fy, mz, delta_i = (y_st[st.y_names.index(f"{s}_{i + 1}")]
+                                  for s in ("alpha", "F_y", "M_z", "delta"))
+        # local slopes of the model's own tyre law (AD): dF/dalpha = (dF/dbeta)/(dalpha/dbeta)
         da_db = ca.jacobian(alpha, beta)
         c_i = -ca.jacobian(fy, beta) / da_db
         mz_i = ca.jacobian(mz, beta) / da_db
         alpha_dot = ca.mtimes(ca.jacobian(alpha, x), xdot_full)
         dfy = c_i * b_lag * alpha_dot          # F_y = -C (alpha - B alpha')
         dmz = -mz_i * b_lag_p * alpha_dot      # M_z = M_alpha (alpha - B' alpha')
-        side = dfy * ca.cos(y_st[name("delta")])
+        side = dfy * ca.cos(delta_i)
         d_fy = d_fy + side
         d_mz = d_mz + side * p_of(f"axles[{i}].x") + dmz
         if i == 0:
