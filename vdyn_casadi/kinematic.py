@@ -1127,23 +1127,31 @@ def trailer_path(train: KinematicTrain, R, alpha_end=2.5 * math.pi,
 
 @dataclass(frozen=True)
 class SweptWidth:
-    """Width of the annulus swept by the train's bodies about the centre O of the turn.
+    """Space swept by the train's bodies: steady annulus about O, transient bounds.
 
     Attributes
     ----------
     outer_radius, inner_radius, width : float
-        Largest distance of any body corner from O, smallest distance of any body edge from O,
-        and their difference, over the whole transient path [m].
-    steady_outer_radius, steady_inner_radius, steady_width : float
-        The same in the steady state [m].
+        Steady state: largest distance of any body corner from the centre O of the turn,
+        smallest distance of any body edge from O, and their difference (swept width) [m].
+    transient_inner_radius : float
+        Smallest distance of any body edge from O over the whole path [m] (>= inner_radius
+        for fixed axles: the trailers creep inward toward the steady circle).
+    outswing : ndarray, shape (n + 1,)
+        Largest excursion of each unit (tractor first) beyond the outer edge of the initial
+        straight lane (the outermost body edge at alpha = 0), measured normal to the initial
+        heading, during the first quarter turn [m]; 0 when the unit stays inside. A steered
+        trailer axle makes the trailer's rear swing out (Ex. 25.2); so does any body overhang
+        behind a fixed axle (tail swing).
+
+    The transient values are sampled on the path's output grid (alpha_step).
     """
 
     outer_radius: float
     inner_radius: float
     width: float
-    steady_outer_radius: float
-    steady_inner_radius: float
-    steady_width: float
+    transient_inner_radius: float
+    outswing: np.ndarray
 
     def as_dict(self) -> dict:
         return _as_dict(self)
@@ -1177,7 +1185,7 @@ def _outline_array(name, o):
 
 
 def swept_width(path: TrainPath, train: KinematicTrain, outlines: Sequence) -> SweptWidth:
-    """Swept width of a turning train for the caller's body outlines.
+    """Swept width of a turning train for the caller's body outlines (steady and transient).
 
     Parameters
     ----------
@@ -1205,10 +1213,11 @@ def swept_width(path: TrainPath, train: KinematicTrain, outlines: Sequence) -> S
     tr = world(path.alpha, path.tractor_rear, path.heading, path.hitch)
     st_rear = np.array([[0.0, -st.rear_axle_radius]])
     ts = world(np.zeros(1), st_rear, st.heading[:, None], st.hitch[:, None, :])
-    outer = max(float(np.max(np.hypot(p[..., 0], p[..., 1]))) for p in tr)
-    inner = min(_edge_min_distance(p) for p in tr)
     s_outer = max(float(np.max(np.hypot(p[..., 0], p[..., 1]))) for p in ts)
     s_inner = min(_edge_min_distance(p) for p in ts)
-    return SweptWidth(outer_radius=outer, inner_radius=inner, width=outer - inner,
-                      steady_outer_radius=s_outer, steady_inner_radius=s_inner,
-                      steady_width=s_outer - s_inner)
+    lane_edge = min(float(np.min(p[0, :, 1])) for p in tr)     # outer edge at alpha = 0 (y < 0)
+    quarter = path.alpha <= 0.5 * math.pi + 1e-12
+    outswing = np.array([max(0.0, lane_edge - float(np.min(p[quarter, :, 1]))) for p in tr])
+    return SweptWidth(outer_radius=s_outer, inner_radius=s_inner, width=s_outer - s_inner,
+                      transient_inner_radius=min(_edge_min_distance(p) for p in tr),
+                      outswing=outswing)
