@@ -18,8 +18,14 @@ from scipy.linalg import expm
 
 from vdyn_casadi import closed_form as cf
 from vdyn_casadi import load_vehicle
-from vdyn_casadi.linear import (LinearModel, Modes, PQU, TransferFunction,
-                                second_order_responses, transfer_function_function)
+from vdyn_casadi.linear import (
+    PQU,
+    LinearModel,
+    Modes,
+    TransferFunction,
+    second_order_responses,
+    transfer_function_function,
+)
 from vdyn_casadi.models import single_track
 from vdyn_casadi.steady import derivatives_of_stability
 
@@ -310,7 +316,7 @@ def test_to_control_round_trip():
     sys_ = lm.to_control()
     assert isinstance(sys_, control.StateSpace)
     np.testing.assert_allclose(np.sort_complex(sys_.poles()), np.sort_complex(lm.eigenvalues()))
-    assert list(sys_.input_labels)[0] == "delta" and "a_y" in sys_.output_labels
+    assert next(iter(sys_.input_labels)) == "delta" and "a_y" in sys_.output_labels
 
 
 def test_to_control_without_python_control(monkeypatch):

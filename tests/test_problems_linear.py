@@ -26,14 +26,14 @@ EX08 = PROBLEMS / "ex25_08_transfer_function_zeros.py"
 
 def run(script: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True,
-                          cwd=ROOT, timeout=120)
+                          cwd=ROOT, timeout=120, check=False)
 
 
 def required_keys(example: str) -> list[str]:
     text = KEYS_MD.read_text()
-    m = re.search(rf"^## {re.escape(example)}\b.*?(?=^## |\Z)", text, re.S | re.M)
+    m = re.search(rf"^## {re.escape(example)}\b.*?(?=^## |\Z)", text, re.DOTALL | re.MULTILINE)
     assert m, f"no section {example} in example_keys.md"
-    return re.findall(r"^\| `([^`]+)` \|", m.group(0), re.M)
+    return re.findall(r"^\| `([^`]+)` \|", m.group(0), re.MULTILINE)
 
 
 @pytest.fixture(scope="module")

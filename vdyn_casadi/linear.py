@@ -32,8 +32,9 @@ states); coefficients are highest power first (``numpy.polyval`` order).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -125,7 +126,7 @@ class Modes:
             raise IndexError(f"mode index i = {i} out of range: {len(self.s)} modes")
         return {name: complex(v) for name, v in zip(self.x_names, self.vectors[:, i])}
 
-    def normalised(self, state: str) -> "Modes":
+    def normalised(self, state: str) -> Modes:
         """The same modes with every eigenvector scaled so that component ``state`` is 1.
 
         Raises ``ValueError`` if that component of some eigenvector is zero.
@@ -512,7 +513,7 @@ class LinearModel:
             out.append(names.index(w))
         return out
 
-    def select(self, inputs=None, outputs=None) -> "LinearModel":
+    def select(self, inputs=None, outputs=None) -> LinearModel:
         """The sub-system from the named inputs to the named outputs."""
         iu = self._idx(self.u_names, inputs, "input")
         iy = self._idx(self.y_names, outputs, "output")
