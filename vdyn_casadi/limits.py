@@ -68,7 +68,7 @@ def _num(v: Any):
 def _positive(name: str, value: Any, unit: str = "") -> None:
     v = _num(value)
     if v is not None and (v.size == 0 or not np.all(v > 0)):
-        shown = v if v.size != 1 else float(v)
+        shown = f"{float(v):g}" if v.size == 1 else str(v.tolist())
         raise ValueError(f"{name} = {shown} {unit}".rstrip() + " must be positive")
 
 
