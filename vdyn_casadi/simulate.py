@@ -352,12 +352,18 @@ class Settings:
         if int(self.steps) < 1 or int(self.degree) < 1:
             raise ValueError(f"steps = {self.steps!r}, degree = {self.degree!r}: both >= 1")
 
-    def options(self) -> dict[str, Any]:
+    def options(self, intervals: int = 1) -> dict[str, Any]:
+        """CasADi integrator options; ``intervals`` output intervals in the call.
+
+        The fixed-step methods take ``number_of_finite_elements`` for the whole call (CasADi
+        >= 3.6), so ``steps`` per output interval is multiplied by the number of intervals.
+        """
         if self.method in ("cvodes", "idas"):
             return {"abstol": self.atol, "reltol": self.rtol,
                     "max_num_steps": int(self.max_num_steps),
                     "disable_internal_warnings": True, "show_eval_warnings": False}
-        opts = {"number_of_finite_elements": int(self.steps), "show_eval_warnings": False}
+        opts = {"number_of_finite_elements": int(self.steps) * max(1, int(intervals)),
+                "show_eval_warnings": False}
         if self.method == "collocation":
             opts["interpolation_order"] = int(self.degree)
         return opts
@@ -695,7 +701,7 @@ class _Compiled:
         dae = {"x": self.ode_x, "p": ca.vertcat(self.ode_p, self.ode_ts), "t": self.ode_t,
                "ode": self.ode}
         fn = ca.integrator("segment", self.settings.method, dae, float(t_a),
-                           [float(g) for g in grid], self.settings.options())
+                           [float(g) for g in grid], self.settings.options(len(grid)))
         self.segments += 1
         try:
             out = fn(x0=x0, p=np.append(self.pv, ts))
