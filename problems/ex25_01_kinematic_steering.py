@@ -122,7 +122,7 @@ def plot_path(path, train, title, out_file, path_label="trailer axle path (Eq. 2
                 label=f"{lab}, R = {r:.3f} m")
     rr = st.axle_radius[0]
     ax.plot(rr * np.cos(t), rr * np.sin(t), ":", color="C0", lw=1.2,
-            label=f"trailer steady circle, R_R = {rr:.3f} m")
+            label=f"trailer steady circle, $R_R$ = {rr:.3f} m")
     ax.plot(path.axle[0, :, 0], path.axle[0, :, 1], color="C0", lw=1.8, label=path_label)
     # the locus passes through infinity where the path curvature changes sign: break it there
     far = np.abs(path.axle_path_radius[0]) > 5.0 * st.front_axle_radius
@@ -130,7 +130,7 @@ def plot_path(path, train, title, out_file, path_label="trailer axle path (Eq. 2
     ax.plot(c[:, 0], c[:, 1], color="C3", lw=1.5, label="locus of the centres O'")
     ax.plot(0.0, 0.0, "+", color="k", ms=10)
     ax.annotate("O", (0.0, 0.0), xytext=(6, 6), textcoords="offset points")
-    draw_train(ax, path, train, 0, "k", "train at start (alpha = 0)")
+    draw_train(ax, path, train, 0, "k", r"train at start ($\alpha$ = 0)")
     i90 = path.at(math.pi / 2)
     draw_train(ax, path, train, i90, "C2", "train after 90 deg")
     if np.all(np.isfinite(c[i90])):
@@ -160,7 +160,7 @@ def plot_history(path, title, out_file, curvature=False):
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
     r = path.axle_path_radius[0]
     if curvature:
-        ax1.plot(a, 1.0 / r, color="C0", label="trailer axle path curvature 1/R")
+        ax1.plot(a, 1.0 / r, color="C0", label="trailer axle path curvature $1/R$")
         ax1.axhline(1.0 / st.axle_radius[0], ls="--", color="C0", lw=1,
                     label=f"steady, 1/({st.axle_radius[0]:.3f} m)")
         ax1.axhline(1.0 / st.rear_axle_radius, ls=":", color="0.4", lw=1,
@@ -180,13 +180,13 @@ def plot_history(path, title, out_file, curvature=False):
     ax1.legend(fontsize=8)
     ax1.grid(True, lw=0.4, alpha=0.6)
     ax1.set_title(title, fontsize=11)
-    ax2.plot(a, np.degrees(path.articulation[0]), color="C1", label="articulation angle theta")
+    ax2.plot(a, np.degrees(path.articulation[0]), color="C1", label=r"articulation angle $\theta$")
     ax2.axhline(np.degrees(st.articulation[0]), ls="--", color="C1", lw=1,
-                label=f"steady theta {np.degrees(st.articulation[0]):.2f} deg")
+                label=rf"steady $\theta$ = {np.degrees(st.articulation[0]):.2f} deg")
     if np.any(path.trailer_steer[0] != 0):
         ax2.plot(a, np.degrees(path.trailer_steer[0]), color="C4",
-                 label="trailer steer delta_R (outward)")
-    ax2.set_xlabel("tractor rotation alpha [deg]")
+                 label=r"trailer steer $\delta_R$ (outward)")
+    ax2.set_xlabel(r"tractor rotation $\alpha$ [deg]")
     ax2.set_ylabel("angle [deg]")
     ax2.set_xlim(0, a[-1])
     ax2.set_xticks(np.arange(0, a[-1] + 1, 45))

@@ -97,8 +97,7 @@ def main(argv=None) -> None:
     d = plot_dir(args)
     if d is not None:
         _, K, train, path = computed
-        plot_path(path, train, f"Ex. 25.2 / Fig. 25.7: trailer axle steered, delta_R = {K:.3f}"
-                  " theta", d / "ex25_02_path.png",
+        plot_path(path, train, rf"Ex. 25.2 / Fig. 25.7: trailer axle steered, $\delta_R$ = {K:.3f} $\theta$", d / "ex25_02_path.png",
                   path_label="steered trailer axle path (Eq. 25.19 generalised)")
         plot_history(path, "Ex. 25.2: steered trailer axle, path curvature and angles",
                      d / "ex25_02_curvature_theta.png", curvature=True)
