@@ -63,7 +63,7 @@ def compute(overrides=None, speed_kmh=SPEED_KMH) -> dict:
     delta = 1.0 / (RADIUS * curv) if stable else l / RADIUS
     lin = model.linearise(p={"V": V})
     lti_model = linear_model(lin)
-    t = np.linspace(0.0, DURATION, int(round(DURATION / DT)) + 1)
+    t = np.linspace(0.0, DURATION, round(DURATION / DT) + 1)
     exact = lti_response(lin, t, {"delta": delta})
     lin_run = simulate(lti_model, t, inputs={"delta": Step(delta)}, path=True)
     nl_run = simulate(model, t, inputs={"delta": Step(delta)}, p={"V": V}, path=True)

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from _common import emit, parse_args, plot_dir
 from ex25_09_step_steer import history_and_path
 

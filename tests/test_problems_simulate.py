@@ -20,11 +20,11 @@ def required_keys(example: str) -> list[str]:
         pytest.skip("example_keys.md not available")
     text = KEYS_MD.read_text()
     part = text.split(f"\n## {example}\n", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"^\| `([^`]+)` \|", part, flags=re.M)
+    return re.findall(r"^\| `([^`]+)` \|", part, flags=re.MULTILINE)
 
 
 def run(script: str, *args: str) -> dict:
-    out = subprocess.run([sys.executable, str(ROOT / "problems" / script), *args],
+    out = subprocess.run([sys.executable, str(ROOT / "problems" / script), *args], check=False,
                          capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert out.returncode == 0, out.stderr
     lines = [ln for ln in out.stdout.splitlines() if ln.strip()]
@@ -98,6 +98,6 @@ def test_ex25_10_keys_and_numbers(ex10):
 def test_plots_written(tmp_path, script, png):
     out = subprocess.run([sys.executable, str(ROOT / "problems" / script), "--plot",
                           str(tmp_path)], capture_output=True, text=True, timeout=120,
-                         cwd=ROOT)
+                         cwd=ROOT, check=False)
     assert out.returncode == 0, out.stderr
     assert (tmp_path / png).stat().st_size > 20000

@@ -16,11 +16,28 @@ import pytest
 
 from vdyn_casadi import load_vehicle, steady
 from vdyn_casadi.errors import SolverError
-from vdyn_casadi.manoeuvres import (crosswind_gust, quasi_steady_state, ramp_steer,
-                                    sine_steer, step_steer, wind_angle)
+from vdyn_casadi.manoeuvres import (
+    crosswind_gust,
+    quasi_steady_state,
+    ramp_steer,
+    sine_steer,
+    step_steer,
+    wind_angle,
+)
 from vdyn_casadi.models import single_track
-from vdyn_casadi.simulate import (Event, Phase, Ramp, Settings, Sine, Step, Table,
-                                  linear_model, lti_response, point_path, simulate)
+from vdyn_casadi.simulate import (
+    Event,
+    Phase,
+    Ramp,
+    Settings,
+    Sine,
+    Step,
+    Table,
+    linear_model,
+    lti_response,
+    point_path,
+    simulate,
+)
 
 V100 = 100 / 3.6
 SWAP = {"axles[0].x": 1.29, "axles[1].x": -0.87}
@@ -180,6 +197,7 @@ def test_time_event_switches_model_and_carries_state(car, model):
 def test_state_carried_from_input_by_name(car, model):
     """A new model with a 'delta' state takes the old input delta (steer-and-release)."""
     import casadi as ca
+
     from vdyn_casadi.models.model import make_model
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 1)

@@ -21,8 +21,9 @@ right), so psi_w < 0 at the start; with (C_y),beta < 0 the side force pushes tow
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import casadi as ca
 import numpy as np

@@ -37,10 +37,12 @@ with the time reached, the solver's message, and the partial result up to the la
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
-from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -208,7 +210,7 @@ class Table(InputLaw):
                              f"values as times (at least one)")
         if not all(np.isfinite(t)) or not all(np.isfinite(v)):
             raise ValueError("Table: times and values must be finite")
-        if any(b <= a for a, b in zip(t, t[1:])):
+        if any(b <= a for a, b in itertools.pairwise(t)):
             raise ValueError(f"Table.times = {t} must be strictly increasing [s]")
 
     def expression(self, t, ts, x, p):
@@ -799,7 +801,7 @@ def _grid(t, dt) -> np.ndarray:
             raise ValueError(f"t_end = {t_end!r} s must be > 0")
         if not dt > 0:
             raise ValueError(f"dt = {dt!r} s must be > 0")
-        n = int(round(t_end / dt))
+        n = round(t_end / dt)
         grid = np.linspace(0.0, n * dt, n + 1)
         if grid[-1] < t_end - 1e-12:
             grid = np.append(grid, t_end)
