@@ -13,34 +13,10 @@ from _common import emit, parse_args, plot_dir, pyplot
 
 from vdyn_casadi import load_vehicle
 from vdyn_casadi.models import single_track
+from vdyn_casadi.plots import gains_figure
 from vdyn_casadi.steady import derivatives_of_stability, gains, neutral_steer_point
 
 KMH = 1 / 3.6
-
-
-def gain_figure(plt, speeds, curves, l, title, neutral_sideslip):
-    """Four-panel figure of the gains; ``curves`` = [(label, style, Gains), ...]."""
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
-    kmh = speeds * 3.6
-    panels = [("curvature", "path curvature gain 1/(R$\\delta$) [1/m]", 1 / l + 0 * speeds),
-              ("lat_acc", "lateral acceleration gain V$^2$/(R$\\delta$) [m/s$^2$/rad]",
-               speeds ** 2 / l),
-              ("sideslip", "sideslip angle gain $\\beta/\\delta$ [-]", neutral_sideslip),
-              ("yaw_rate", "yaw velocity gain r/$\\delta$ [1/s]", speeds / l)]
-    for ax, (field, label, neutral) in zip(axes.ravel(), panels):
-        for name, style, g in curves:
-            ax.plot(kmh, getattr(g, field), style, label=name)
-        ax.plot(kmh, neutral, "k:", label="neutral steer")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    axes[0, 1].set_ylim(0, 1.2 * np.nanmax(curves[0][2].lat_acc))
-    axes[1, 1].set_ylim(0, 1.3 * np.nanmax(curves[0][2].yaw_rate))
-    for ax in axes[1]:
-        ax.set_xlabel("speed V [km/h]")
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    return fig
 
 
 def neutral_sideslip_gain(car, speeds):
@@ -79,7 +55,7 @@ def main(argv=None) -> None:
     v = np.arange(2.0, 200.1, 1.0) * KMH
     curves = [("complete", "k-", gains(models["complete"], v)),
               ("simplified (C at 100 km/h)", "k--", gains(models["simplified"], v))]
-    fig = gain_figure(plt, v, curves, car.wheelbase,
+    fig = gains_figure(v, curves, car.wheelbase,
                       "Example 25.4 (Fig. 25.21): steady-state gains of the E.2 car",
                       neutral_sideslip_gain(car, v))
     fig.savefig(folder / "fig25_21_gains.png", dpi=120)

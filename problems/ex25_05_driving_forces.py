@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 from _common import emit, parse_args, plot_dir, pyplot
-from ex25_04_directional_behaviour import gain_figure, neutral_sideslip_gain
+from ex25_04_directional_behaviour import neutral_sideslip_gain
 
 from vdyn_casadi import load_vehicle
 from vdyn_casadi.loads import driving_force
 from vdyn_casadi.models import single_track
+from vdyn_casadi.plots import gains_figure
 from vdyn_casadi.steady import gains, static_margin
 
 KMH = 1 / 3.6
@@ -59,7 +60,7 @@ def main(argv=None) -> None:
               for mu, style in ((1.0, "k-"), (0.2, "b-"))]
     curves.append(("simplified (C at 100 km/h)", "k--",
                    gains(single_track.model(car, "simplified"), v)))
-    fig = gain_figure(plt, v, curves, car.wheelbase,
+    fig = gains_figure(v, curves, car.wheelbase,
                       "Example 25.5 (Fig. 25.24): gains with the driving force, E.2 car",
                       neutral_sideslip_gain(car, v))
     fig.savefig(folder / "fig25_24_gains_driving_force.png", dpi=120)
