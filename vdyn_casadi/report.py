@@ -217,7 +217,7 @@ def _stability_section(car: Vehicle, speeds: np.ndarray, derivatives: str, folde
 
 def _step_section(car: Vehicle, derivatives: str, folder: Path, figs: list) -> dict:
     """Step steer at 100 km/h to the angle of a 200 m radius, exact LTI solution + path."""
-    from scipy.linalg import expm
+    from .simulate import lti_response
 
     v = 100 * KMH
     model = single_track.model(car, derivatives)
@@ -227,11 +227,8 @@ def _step_section(car: Vehicle, derivatives: str, folder: Path, figs: list) -> d
         return {"step_steer_100kmh": "unstable at 100 km/h: no step response shown"}
     delta = (1 / 200.0) / g.curvature[0]
     t = np.linspace(0.0, 4.0, 401)
-    a, b = lin.A, lin.B[:, model.index("delta", "u")] * delta
-    n = a.shape[0]
-    big = np.zeros((n + 1, n + 1))
-    big[:n, :n], big[:n, n] = a, b
-    xs = np.array([expm(big * tk)[:n, n] for tk in t])
+    res = lti_response(lin, t, {"delta": delta})
+    xs = np.column_stack([res[name] for name in model.x_names[:2]])
     beta, r = xs[:, 0], xs[:, 1]
     psi = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(t))])
     course = psi + beta
